@@ -12,6 +12,7 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import NamedTuple
 
 
 class Severity(str, Enum):
@@ -19,9 +20,12 @@ class Severity(str, Enum):
     WARNING = "warning"
 
 
-@dataclass(frozen=True, order=True)
-class Span:
-    """A region of a source file; ``end_line``/``end_col`` are inclusive-exclusive like slices."""
+class Span(NamedTuple):
+    """A region of a source file; ``end_line``/``end_col`` are inclusive-exclusive like slices.
+
+    A named tuple rather than a frozen dataclass: as immutable and ordered, and four times as quick
+    to make — the COLD front end makes one for every node of a file.
+    """
 
     path: str
     line: int

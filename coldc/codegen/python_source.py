@@ -93,19 +93,19 @@ def literal_source(value: Any, constructors: Constructors = _NO_CONSTRUCTORS) ->
         if value and None not in scalars:  # parser tables: long runs of numbers and names
             texts = cast(list[str], scalars)
             return _Document(f"({', '.join(texts)}{',' if len(texts) == 1 else ''})", "(",
-                             tuple((text,) for text in texts), ")", packed=True)
-        items = tuple((literal_source(item, constructors) if text is None else text,)
-                      for text, item in zip(scalars, value))
+                             tuple([(text,) for text in texts]), ")", packed=True)
+        items = tuple([(literal_source(item, constructors) if text is None else text,)
+                       for text, item in zip(scalars, value)])
         return group("(", items, ")", single="," if len(items) == 1 else "")
     if kind is dict:
-        return group("{", ((literal_source(key, constructors), ": ", literal_source(item, constructors))
-                           for key, item in value.items()), "}")
+        return group("{", [(literal_source(key, constructors), ": ", literal_source(item, constructors))
+                           for key, item in value.items()], "}")
     if kind not in constructors:
         raise TypeError(f"no literal for {kind.__name__}")
     if isinstance(value, enum.Enum):
         return f"{kind.__name__}.{value.name}"
-    return group(f"{kind.__name__}(", ((f"{name}=", literal_source(getattr(value, name), constructors))
-                                       for name in _value_fields(kind)), ")")
+    return group(f"{kind.__name__}(", [(keyword, literal_source(getattr(value, name), constructors))
+                                       for name, keyword in _value_fields(kind)], ")")
 
 
 def _scalar(value: Any) -> str | None:
@@ -124,11 +124,12 @@ def _scalar(value: Any) -> str | None:
 
 
 @cache
-def _value_fields(kind: type) -> tuple[str, ...]:
-    """A dataclass's fields that are part of its value (spans and other position-only fields are not)."""
+def _value_fields(kind: type) -> tuple[tuple[str, str], ...]:
+    """A dataclass's fields that are part of its value (spans and other position-only fields are not),
+    each with its keyword (``name=``)."""
     if not dataclasses.is_dataclass(kind):
         raise TypeError(f"no literal for {kind.__name__}")
-    return tuple(field.name for field in dataclasses.fields(kind) if field.compare)
+    return tuple((field.name, f"{field.name}=") for field in dataclasses.fields(kind) if field.compare)
 
 
 # --- groups of generated code ---------------------------------------------------------------------
@@ -141,8 +142,16 @@ def group(opening: str, items: Iterable[tuple[Source, ...]], closing: str, singl
     over lines, every item ends with a comma, which keeps a tuple of one a tuple.
     """
     items = tuple(items)
-    flat = ", ".join("".join([part if isinstance(part, str) else part.flat for part in item]) for item in items)
+    flat = ", ".join([_flat_item(item) for item in items])
     return _Document(opening + flat + single + closing, opening, items, closing)
+
+
+def _flat_item(parts: tuple[Source, ...]) -> str:
+    """An item's one-line source (most items are one part: a module's tables have a million)."""
+    if len(parts) == 1:
+        part = parts[0]
+        return part if isinstance(part, str) else part.flat
+    return "".join([part if isinstance(part, str) else part.flat for part in parts])
 
 
 def packed(opening: str, texts: Sequence[Source], closing: str, single: str = "") -> Source:

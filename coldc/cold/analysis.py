@@ -88,20 +88,20 @@ def reachable(grammar: ir.CheckedGrammar) -> set[str]:
 
 
 def walk(term: ir.Term) -> Iterator[ir.Term]:
-    """``term`` and every term inside it, outermost first."""
-    yield term
-    if isinstance(term, ir.SequenceTerm):
-        children: tuple[ir.Term, ...] = term.items
-    elif isinstance(term, ir.ChoiceTerm):
-        children = term.options
-    elif isinstance(term, (ir.RepeatTerm, ir.CaptureTerm)):
-        children = (term.body,)
-    elif isinstance(term, ir.FusedTerm):
-        children = (term.anchor,)
-    else:
-        children = ()
-    for child in children:
-        yield from walk(child)
+    """``term`` and every term inside it, outermost first (from a stack: nested generators cost a
+    frame per level for every term they pass up)."""
+    pending = [term]
+    while pending:
+        term = pending.pop()
+        yield term
+        if isinstance(term, ir.SequenceTerm):
+            pending.extend(reversed(term.items))
+        elif isinstance(term, ir.ChoiceTerm):
+            pending.extend(reversed(term.options))
+        elif isinstance(term, (ir.RepeatTerm, ir.CaptureTerm)):
+            pending.append(term.body)
+        elif isinstance(term, ir.FusedTerm):
+            pending.append(term.anchor)
 
 
 def _holds(term: ir.Term, rules: set[str], words: bool, events: bool) -> bool:

@@ -10,8 +10,9 @@ what an author wrote. The IR is returned only when there is no error.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from coldc.cold import analysis, ir, nodes
@@ -85,6 +86,14 @@ def _vocabulary(rules: list[ir.Rule], lexicons: list[ir.Lexicon]) -> set[str]:
     return words
 
 
+def _is_reserved(name: nodes.WrittenName, what: str, report: Callable[[Diagnostic], None]) -> bool:
+    """Whether ``name`` is one of COLD's reserved words, which then is reported as naming a ``what``."""
+    if name.text in RESERVED_NAMES:
+        report(error(f"'{name.text}' is reserved in COLD and cannot name a {what}", name.span))
+        return True
+    return False
+
+
 class _GrammarChecker:
     """Resolves the declarations of all files and builds the IR, collecting every diagnostic."""
 
@@ -95,13 +104,15 @@ class _GrammarChecker:
         self.modalities: dict[str, ir.Modality] = {}
         self.definitions: dict[str, nodes.RuleDeclaration | nodes.LexiconDeclaration] = {}
         self.analysis: analysis.Analysis | None = None  # made when the grammar has no error
+        # the list's own append, not a method of the checker: the collaborators that hold it then make
+        # no reference cycle through the checker, which would leave the whole syntax tree to the cyclic
+        # collector (0.15 s for 1000 rules) instead of freeing it when the check returns
+        self.report: Callable[[Diagnostic], None] = diagnostics.append
         self.expressions = ExpressionChecker(self.report)
         self.words = WrittenWords(self.report)
-        self.rule_bodies = RuleBodyChecker(self.report, self._reserved, self.words, self.expressions,
+        self.rule_bodies = RuleBodyChecker(self.report, partial(_is_reserved, report=self.report), self.words,
+                                           self.expressions,
                                            self.modalities, self.definitions)
-
-    def report(self, diagnostic: Diagnostic) -> None:
-        self.diagnostics.append(diagnostic)
 
     def run(self) -> ir.CheckedGrammar:
         declarations = [declaration for source in self.files for declaration in source.declarations]
@@ -147,15 +158,9 @@ class _GrammarChecker:
         """Whether this declaration is the one its name stands for (not a duplicate)."""
         return self.definitions.get(declaration.name.text) is declaration
 
-    def _reserved(self, name: nodes.WrittenName, what: str) -> bool:
-        if name.text in RESERVED_NAMES:
-            self.report(error(f"'{name.text}' is reserved in COLD and cannot name a {what}", name.span))
-            return True
-        return False
-
     def _declare_modality(self, declaration: nodes.ModalityDeclaration) -> None:
         name = declaration.name.text
-        if self._reserved(declaration.name, "modality"):
+        if _is_reserved(declaration.name, "modality", self.report):
             return
         if name in self.modalities:
             self.report(error(f"duplicate modality '{name}'", declaration.name.span,
@@ -183,7 +188,7 @@ class _GrammarChecker:
     def _declare(self, declaration: nodes.RuleDeclaration | nodes.LexiconDeclaration) -> None:
         what = "rule" if isinstance(declaration, nodes.RuleDeclaration) else "lexicon"
         name = declaration.name.text
-        if self._reserved(declaration.name, what):
+        if _is_reserved(declaration.name, what, self.report):
             return
         if name in self.definitions:
             first = self.definitions[name]

@@ -48,8 +48,8 @@ class NodeBuilder:
     def build(self, tree: Tree):
         """The node for ``tree``, and the first and last token under it (None for an empty match)."""
         handler = self._handlers.get(tree.data)
-        if handler is None:
-            handler = self._handlers[tree.data] = getattr(self, tree.data)
+        if handler is None:  # the class's function, not a bound method: that would make a reference cycle
+            handler = self._handlers[tree.data] = getattr(type(self), tree.data)
         children, first, last = [], None, None
         for child in tree.children:
             if isinstance(child, Tree):
@@ -64,7 +64,7 @@ class NodeBuilder:
             if first is None:
                 first = child_first
             last = child_last
-        return handler((first, last), children), first, last
+        return handler(self, (first, last), children), first, last
 
     def _span(self, extent: tuple[Token, Token]) -> Span:
         first, last = extent
