@@ -8,6 +8,7 @@ are not tokens. What a subtree evaluated to is remembered from one update to the
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass
 
 from lark import Token, Tree
@@ -120,6 +121,25 @@ class Evaluation:
         self._bindings = 0  # fused anchors evaluated so far
 
     def alternative(self, tree: Tree) -> Value:
+        """The value of a rule alternative's tree. Rules nest as deep as the command is long (a chain
+        of pieces is a right-recursive rule), so the alternatives under it are evaluated from a stack
+        of their evaluations rather than by recursion: each yields the subtree it needs and is sent
+        its value; only the nesting of shapes inside one alternative, which the grammar bounds, uses
+        Python's stack."""
+        running: list[Generator[Tree, Value, Value]] = [self._alternative(tree)]
+        value: Value = None
+        while running:
+            try:
+                subtree = running[-1].send(value)
+            except StopIteration as finished:
+                running.pop()
+                value = finished.value
+                continue
+            running.append(self._alternative(subtree))
+            value = None
+        return value
+
+    def _alternative(self, tree: Tree) -> Generator[Tree, Value, Value]:
         known = self.memo.known(tree)
         if known.result is not None:
             value, origins = known.result
@@ -128,7 +148,7 @@ class Evaluation:
         bindings, first_origin = self._bindings, len(self.origins)
         spec = self.grammar.alternatives[tree.data]
         variables: list = [[] if m == Multiplicity.LIST else None for m in spec.multiplicities]
-        _, values = self._sequence(spec.shape, tree.children, 0, variables)
+        _, values = yield from self._sequence(spec.shape, tree.children, 0, variables)
         frozen = tuple(tuple(v) if isinstance(v, list) else v for v in variables)
         sole = values[0] if len(values) == 1 else None
         value = self.grammar.actions[spec.action](Match(frozen, sole, self._words([tree])))
@@ -138,20 +158,22 @@ class Evaluation:
             known.result = (value, tuple(self.origins[first_origin:]))
         return value
 
-    def _sequence(self, items: tuple, children: list, position: int, variables: list) -> tuple[int, list]:
+    def _sequence(self, items: tuple, children: list, position: int,
+                  variables: list) -> Generator[Tree, Value, tuple[int, list]]:
         values = []
         for shape in items:
-            position, value = self._item(shape, children, position, variables)
+            position, value = yield from self._item(shape, children, position, variables)
             values.append(value)
         return position, values
 
-    def _item(self, shape: tuple, children: list, position: int, variables: list) -> tuple[int, Value]:
+    def _item(self, shape: tuple, children: list, position: int,
+              variables: list) -> Generator[Tree, Value, tuple[int, Value]]:
         kind = shape[0]
         if kind == shapes.SEQUENCE:
-            end, _ = self._sequence(shape[1], children, position, variables)
+            end, _ = yield from self._sequence(shape[1], children, position, variables)
             return end, " ".join(self._words(children[position:end]))
         if kind == shapes.CAPTURE:
-            end, value = self._item(shape[2], children, position, variables)
+            end, value = yield from self._item(shape[2], children, position, variables)
             slot = shape[1]
             if isinstance(variables[slot], list):
                 variables[slot].append(value)
@@ -162,7 +184,7 @@ class Evaluation:
         if kind == shapes.TOKEN:
             return position + 1, self._token_value(child)
         if kind == shapes.RULE:
-            return position + 1, self.alternative(child)
+            return position + 1, (yield child)
         if kind == shapes.LEXICON:
             return position + 1, self.grammar.entry_values[child.data]
         if kind == shapes.GESTURE_KINDS:
@@ -170,16 +192,16 @@ class Evaluation:
         if kind == shapes.GROUP:
             identities = tuple(self.grammar.child_identity(c) for c in child.children)
             option = next(o for o in shape[2] if self.grammar.signatures[id(o)] == identities)
-            self._sequence(option, child.children, 0, variables)
+            yield from self._sequence(option, child.children, 0, variables)
         elif kind == shapes.OPTIONAL:
             if not child.children:
                 return position + 1, None  # an optional part that is absent has no value
-            self._sequence((shape[2],), child.children, 0, variables)
+            yield from self._sequence((shape[2],), child.children, 0, variables)
         elif kind == shapes.REPETITION:
             for body in _repetitions(child, shape[1]):
-                self._sequence((shape[2],), body, 0, variables)
+                yield from self._sequence((shape[2],), body, 0, variables)
         elif kind == shapes.FUSED:
-            self._sequence((shape[4],), child.children, 0, variables)
+            yield from self._sequence((shape[4],), child.children, 0, variables)
             self._bindings += 1
             tokens = _tokens(child.children)
             fusion = self.grammar.description.fusions[shape[2]]
@@ -209,18 +231,28 @@ class Evaluation:
 
     def _words(self, children: list) -> tuple[str, ...]:
         """The words among these children's tokens (every alternative and group asks for the words
-        under it, so each subtree's are collected once)."""
+        under it, so each subtree's are collected once, deepest first, from a stack)."""
         words: list[str] = []
         for child in children:
             if isinstance(child, Token):
                 if child.type in self.grammar.wordlike:
                     words.append(str(child))
             else:
-                known = self.memo.known(child)
-                if known.words is None:
-                    known.words = self._words(child.children)
-                words.extend(known.words)
+                words.extend(self._subtree_words(child))
         return tuple(words)
+
+    def _subtree_words(self, tree: Tree) -> tuple[str, ...]:
+        known = self.memo.known(tree)
+        pending = [tree]
+        while known.words is None:
+            node = pending[-1]
+            unknown = [c for c in node.children if isinstance(c, Tree) and self.memo.known(c).words is None]
+            if unknown:
+                pending.extend(reversed(unknown))
+                continue
+            pending.pop()
+            self.memo.known(node).words = self._words(node.children)  # its subtrees' words are known now
+        return known.words
 
 
 def _tokens(children: list) -> list[Token]:

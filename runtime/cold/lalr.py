@@ -123,21 +123,31 @@ class Lookahead:
 
     def _reachable(self, stack: list, candidates: frozenset[str] | None, end_state) -> set[str]:
         """The terminals among ``candidates`` (None: any) that the parser with this state stack shifts,
-        or, for ``$END``, that reduce it to the end state (where Lark's ``feed_eof`` stops)."""
-        shifts, reductions = self._group(stack[-1])
-        found = set(shifts if candidates is None else shifts & candidates)
-        for size, rule, terminals in reductions:
-            if candidates is not None:
-                terminals &= candidates
-            if not terminals:
-                continue
-            below = stack[:len(stack) - size]
-            goto = self._states[below[-1]][rule][1]
-            if goto == end_state and "$END" in terminals:
-                found.add("$END")
-                terminals = terminals - {"$END"}
-            if terminals:
-                found |= self._reachable(below + [goto], terminals, end_state)
+        or, for ``$END``, that reduce it to the end state (where Lark's ``feed_eof`` stops).
+
+        Each reduction is followed without copying the stack, which is as deep as the command is long:
+        a simulated stack is the first ``kept`` states of ``stack`` and the states pushed on them."""
+        found: set[str] = set()
+        pending: list[tuple[int, tuple, frozenset[str] | None]] = [(len(stack), (), candidates)]
+        while pending:
+            kept, pushed, wanted = pending.pop()
+            shifts, reductions = self._group(pushed[-1] if pushed else stack[kept - 1])
+            found |= shifts if wanted is None else shifts & wanted
+            for size, rule, terminals in reductions:
+                if wanted is not None:
+                    terminals &= wanted
+                if not terminals:
+                    continue
+                if size <= len(pushed):
+                    below_kept, below = kept, pushed[:len(pushed) - size]
+                else:
+                    below_kept, below = kept - (size - len(pushed)), ()
+                goto = self._states[below[-1] if below else stack[below_kept - 1]][rule][1]
+                if goto == end_state and "$END" in terminals:
+                    found.add("$END")
+                    terminals = terminals - {"$END"}
+                if terminals:
+                    pending.append((below_kept, (*below, goto), terminals))
         return found
 
     def _group(self, state) -> tuple[frozenset[str], tuple[tuple[int, str, frozenset[str]], ...]]:

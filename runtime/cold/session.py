@@ -30,6 +30,12 @@ from coldrt.cold.vocabulary import TokenKind
 
 _DIGITS = re.compile(r"[0-9]+(\.[0-9]+)?")
 
+UTTERANCE_EVENTS = 300
+"""The most events (words, gestures, skipped fillers) one utterance takes; later ones are rejected.
+A chain of pieces is a right-recursive rule, whose frame is rebuilt from its last piece on after every
+word, so a word costs time in proportion to the utterance so far (28 ms at word 300 on a 2-core
+machine); spoken instructions are 10 to 60 words."""
+
 
 class ParseStatus(str, Enum):
     """Where a session stands after an event."""
@@ -130,6 +136,9 @@ class Session:
         return tuple(self._events)
 
     def feed(self, event: Event) -> Update:
+        if len(self._events) >= UTTERANCE_EVENTS:
+            return self._rejected(event, f"one utterance takes at most {UTTERANCE_EVENTS} words and gestures;"
+                                         " end this one (a pause) and say the rest as the next")
         terminals, problem = self._terminals(event)
         if problem is not None:
             return self._rejected(event, problem)
