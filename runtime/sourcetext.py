@@ -11,6 +11,8 @@ cell and task files use it too.
   and the place of every character of every string value (a schema's precondition list is a string
   whose mistakes are reported inside it).
 * :func:`locate_json` finds the offset of the value at a key path in JSON text.
+* :func:`refuse_absurd_text` and :func:`unusable_numbers` enforce :mod:`coldrt.limits` on both: nesting
+  and digits before the parser recurses or converts, NaN, infinities and TOML's integer range after.
 * :class:`LineIndex` turns offsets into 1-based lines and columns for both.
 """
 
@@ -18,13 +20,15 @@ from __future__ import annotations
 
 import bisect
 import json
+import math
 import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from coldrt.diagnostics import Span
+from coldrt.diagnostics import DiagnosticError, Span, error
+from coldrt.limits import MAX_NESTING, MAX_NUMBER_DIGITS, TOML_INTEGER_RANGE
 
 KeyPath = tuple[str | int, ...]
 
@@ -71,6 +75,68 @@ def value_at(data: Any, path: KeyPath) -> Any:
         except (KeyError, IndexError, TypeError):
             return None
     return data
+
+
+# -- limits -------------------------------------------------------------------------------------------
+
+_STRINGS_AND_COMMENTS = (
+    r'"""(?:[^\\]|\\.)*?"""',  # a multi-line basic string
+    r"'''.*?'''",  # a multi-line literal string
+    r'"(?:[^"\\\n]|\\.)*"',  # a basic string (and JSON's strings)
+    r"'[^'\n]*'",  # a literal string
+    r"#[^\n]*",  # a comment
+)
+_BRACKETS_AND_WORDS = (r"[\[\]{}]", r"[\w.+:-]+")
+_TOML_TOKENS = re.compile("|".join(_STRINGS_AND_COMMENTS + _BRACKETS_AND_WORDS), re.DOTALL)
+_JSON_TOKENS = re.compile("|".join((r'"(?:[^"\\]|\\.)*"',) + _BRACKETS_AND_WORDS), re.DOTALL)
+_DIGIT = re.compile(r"[0-9]")
+
+
+def refuse_absurd_text(text: str, path: str, syntax: str) -> None:
+    """Raise DiagnosticError at the first bracket nested deeper than :data:`~coldrt.limits.MAX_NESTING`
+    or number longer than :data:`~coldrt.limits.MAX_NUMBER_DIGITS` digits in TOML or JSON ``text``.
+
+    It runs before the parser, which would recurse once a level and convert any number of digits; it
+    skips strings and comments, so text inside them is never taken for brackets or numbers.
+    """
+    tokens = _TOML_TOKENS if syntax == "toml" else _JSON_TOKENS
+    depth = 0
+    for match in tokens.finditer(text):
+        token = match.group()
+        if token in ("[", "{"):
+            depth += 1
+            problem = f"nested more than {MAX_NESTING} levels deep" if depth > MAX_NESTING else None
+        elif token in ("]", "}"):
+            depth = max(depth - 1, 0)
+            problem = None
+        elif token[0] in "\"'#":
+            problem = None
+        else:
+            digits = len(_DIGIT.findall(token))
+            problem = f"a number of {digits} digits; at most {MAX_NUMBER_DIGITS} are read" \
+                if digits > MAX_NUMBER_DIGITS else None
+        if problem is not None:
+            where = LineIndex.of(text).span(path, match.start())
+            raise DiagnosticError([error(problem, where)])
+
+
+def unusable_numbers(data: Any, integer_range: tuple[int, int] | None) -> list[tuple[KeyPath, str]]:
+    """``(key path, why)`` for every NaN or infinite number in parsed ``data`` and, with ``integer_range``,
+    every integer outside it; walked without recursion, in the order the values were written."""
+    found: list[tuple[KeyPath, str]] = []
+    pending: list[tuple[KeyPath, Any]] = [((), data)]
+    while pending:
+        key_path, value = pending.pop()
+        if isinstance(value, dict):
+            pending.extend((key_path + (key,), item) for key, item in reversed(value.items()))
+        elif isinstance(value, list):
+            pending.extend((key_path + (index,), item) for index, item in reversed(list(enumerate(value))))
+        elif isinstance(value, float) and not math.isfinite(value):
+            found.append((key_path, f"a number must be finite, not {value}"))
+        elif (isinstance(value, int) and not isinstance(value, bool) and integer_range is not None
+              and not integer_range[0] <= value <= integer_range[1]):
+            found.append((key_path, "an integer must fit in 64 bits (TOML's integers), within ±9.2e18"))
+    return found
 
 
 # -- TOML ---------------------------------------------------------------------------------------------
@@ -139,7 +205,9 @@ _TOMLLIB_POSITION = re.compile(r"\s*\((?:at line (\d+), column (\d+)|at end of d
 
 
 def parse_toml(text: str, path: str) -> TomlDocument:
-    """Parse TOML text; text tomllib rejects raises :class:`TomlSyntaxError` at tomllib's position."""
+    """Parse TOML text; text tomllib rejects raises :class:`TomlSyntaxError` at tomllib's position, and
+    text past :mod:`coldrt.limits` (nesting, digits, NaN, infinities, 64-bit integers) DiagnosticError."""
+    refuse_absurd_text(text, path, "toml")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -154,7 +222,11 @@ def parse_toml(text: str, path: str) -> TomlDocument:
     lines = locator.lines
     keys = {key_path: lines.span(path, start, end) for key_path, (start, end) in locator.keys.items()}
     values = {key_path: lines.span(path, start, end) for key_path, (start, end) in locator.values.items()}
-    return TomlDocument(path, text, data, keys, values, offsets, lines.starts)
+    document = TomlDocument(path, text, data, keys, values, offsets, lines.starts)
+    unusable = unusable_numbers(data, TOML_INTEGER_RANGE)
+    if unusable:
+        raise DiagnosticError([error(why, document.span(key_path)) for key_path, why in unusable])
+    return document
 
 
 def _syntax_error(message: str, text: str, path: str) -> TomlSyntaxError:

@@ -27,6 +27,7 @@ from coldc.cellfiles.tomlsource import TableReader, read_toml, suggestion
 from coldrt.cell.cell import Cell, Gripper, Location, LocationKind, Pose, Robot
 from coldrt.cell.strips import Atom
 from coldrt.diagnostics import Diagnostic, DiagnosticError, Span, error, warning
+from coldrt.limits import MAX_GRIPPERS, MAX_LOCATIONS, MAX_SECONDS, SourceKind, SourceRefused, check_source_file
 from coldrt.sourcetext import TomlDocument
 
 RAPID_SIGNAL = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
@@ -86,14 +87,32 @@ def _check_task(document: TomlDocument) -> list[Diagnostic]:
     cell: Cell | None = None
     diagnostics: list[Diagnostic] = []
     if cell_path is not None:
-        try:
-            cell = load_cell(cell_path)
-        except DiagnosticError as exc:
-            diagnostics.extend(exc.diagnostics)
-            diagnostics.append(error(f"the task's cell '{cell_path}' has errors; the task is checked without it",
-                                     document.span(("task", "cell"))))
+        cell, problems = _named_cell(cell_path, document.span(("task", "cell")))
+        diagnostics.extend(problems)
     diagnostics.extend(taskfile.read_task(document, cell)[1])
     return diagnostics
+
+
+def _named_cell(cell_path: str, named_at: Span) -> tuple[Cell | None, list[Diagnostic]]:
+    """The cell a task file names, or None with its errors. A file that is no cell file at all (unreadable,
+    not TOML, no ``[cell]``) is one error where the task names it: none of its lines is shown, since
+    ``cell = "/etc/passwd"`` must not print that file."""
+    try:
+        named = read_toml(cell_path)
+    except DiagnosticError as exc:
+        first = exc.diagnostics[0]
+        where = ""
+        if (first.span.line, first.span.col) != (1, 1):
+            where = f" (line {first.span.line}, column {first.span.col})"
+        return None, [error(f"the task's cell '{cell_path}' is not a readable cell file: {first.message}{where}",
+                            named_at)]
+    if "cell" not in named.data:
+        return None, [error(f"the task's cell '{cell_path}' is not a cell file: it has no [cell] table", named_at)]
+    cell, diagnostics = read_cell(named)
+    if cell is None or any(d.is_error for d in diagnostics):
+        return None, diagnostics + [error(f"the task's cell '{cell_path}' has errors; the task is checked without it",
+                                          named_at)]
+    return cell, []  # the cell's warnings are for `coldc check` of the cell file
 
 
 def read_cell(document: TomlDocument) -> tuple[Cell | None, list[Diagnostic]]:
@@ -186,16 +205,31 @@ class _CellReader:
         model = table.string("model")
         base = read_pose(table.table("base", "[robot].base"))
         urdf = table.string("urdf")
-        if urdf is not None and not (Path(self.document.path).parent / urdf).is_file():
+        if urdf is not None:
+            self.check_urdf(urdf, table)
+        return Robot(model=Robot.model if model is None else model, base=base or Robot.base, urdf=urdf)
+
+    def check_urdf(self, urdf: str, table: TableReader) -> None:
+        """A missing URDF is a warning (the cell is still planned); one that exists but is no regular
+        file of sane size is an error, since the simulation would read it whole."""
+        written = Path(self.document.path).parent / urdf
+        if not written.exists():
             self.diagnostics.append(warning(f"no file '{urdf}' next to the cell file", table.span("urdf"),
                                             "a relative 'urdf' is read relative to the cell file"))
-        return Robot(model=Robot.model if model is None else model, base=base or Robot.base, urdf=urdf)
+            return
+        try:
+            check_source_file(written, SourceKind.URDF)
+        except SourceRefused as refused:
+            self.error(f"'urdf' names '{urdf}', which is not read: {refused.reason}", table.span("urdf"))
 
     def grippers(self, table: TableReader | None) -> tuple[Gripper, ...]:
         if table is None:
             return ()
         if not table.data:
             self.error("a cell needs at least one gripper: add a [grippers.NAME] table", table.span())
+        if len(table.data) > MAX_GRIPPERS:
+            self.error(f"{len(table.data)} grippers; a cell may have at most {MAX_GRIPPERS}", table.span())
+            return ()
         grippers = []
         for name in table.data:
             gripper = table.table(name, f"[grippers.{name}]")
@@ -244,6 +278,9 @@ class _CellReader:
 
     def locations(self, table: TableReader | None) -> tuple[Location, ...]:
         if table is None:
+            return ()
+        if len(table.data) > MAX_LOCATIONS:
+            self.error(f"{len(table.data)} locations; a cell may have at most {MAX_LOCATIONS}", table.span())
             return ()
         locations = []
         unreadable = False
@@ -373,6 +410,7 @@ class _CellReader:
         poses = {location.name: location.pose for location in locations}
         travel: dict[tuple[str, str], float] = {}
         missing: list[str] = []
+        too_slow = False
         for origin in names:
             for destination in names:
                 if origin == destination:
@@ -385,6 +423,10 @@ class _CellReader:
                 elif (speed is not None and (start := poses[origin]) is not None
                       and (end := poses[destination]) is not None):
                     travel[pair] = derived_travel_time(start, end, speed)
+                    if travel[pair] > MAX_SECONDS and not too_slow and table is not None:
+                        self.error(f"the travel time derived from {origin} to {destination} is {travel[pair]:g} s, "
+                                   f"more than the {MAX_SECONDS:g} s a time may be: raise 'speed'", table.span("speed"))
+                        too_slow = True  # one message for the speed, not one for every pair
                 else:
                     missing.append(f"{origin} → {destination}")
         if missing:

@@ -13,12 +13,22 @@ import math
 from coldc.cellfiles.quantities import Dimension, QuantityError, example, parse_quantity
 from coldc.cellfiles.tomlsource import TableReader
 from coldrt.cell.cell import Pose
+from coldrt.limits import MAX_KILOGRAMS, MAX_METRES, MAX_METRES_PER_SECOND, MAX_RADIANS, MAX_SECONDS
 
 QUATERNION_TOLERANCE = 1e-3
 """A written quaternion whose norm is this close to 1 is normalised (people type 0.7071); a larger
 deviation is an error rather than a silent change."""
 
 POSE_KEYS = ("xyz", "rpy", "quat")
+
+LARGEST: dict[Dimension, tuple[float, str]] = {
+    Dimension.TIME: (MAX_SECONDS, "s"),
+    Dimension.LENGTH: (MAX_METRES, "m"),
+    Dimension.ANGLE: (MAX_RADIANS, "rad"),
+    Dimension.MASS: (MAX_KILOGRAMS, "kg"),
+    Dimension.SPEED: (MAX_METRES_PER_SECOND, "m/s"),
+}
+"""The largest magnitude of each dimension (:mod:`coldrt.limits`), in the base unit it is converted to."""
 
 
 def read_quantity(table: TableReader, key: str, dimension: Dimension, count: int = 1,
@@ -32,16 +42,20 @@ def read_quantity(table: TableReader, key: str, dimension: Dimension, count: int
     if value is None:
         return None
     path = table.path + (key,)
-    if not isinstance(value, str):
-        if not math.isfinite(value):
-            table.error(f"'{key}' must be a finite number", table.span(key))
+    if isinstance(value, str):
+        try:
+            values = parse_quantity(value, dimension, count)
+        except QuantityError as exc:
+            table.error(exc.message, table.document.text_span(path, exc.start, exc.end))
             return None
-        return (float(value),)
-    try:
-        return parse_quantity(value, dimension, count)
-    except QuantityError as exc:
-        table.error(exc.message, table.document.text_span(path, exc.start, exc.end))
+    else:
+        values = (float(value),)  # parse_toml has refused NaN, infinities and integers beyond 64 bits
+    largest, unit = LARGEST[dimension]
+    if any(abs(number) > largest for number in values):
+        table.error(f"'{key}' is beyond the largest {dimension.value} a cell may give ({largest:g} {unit}, "
+                    f"docs/limits.md)", table.span(key))
         return None
+    return values
 
 
 def read_vector(table: TableReader, key: str, dimension: Dimension,

@@ -14,6 +14,7 @@ from coldc.cellfiles.tomlsource import TableReader, read_toml, suggestion
 from coldrt.cell.cell import Cell, LocationKind
 from coldrt.cell.task import PartType, Stage, Task, Transition, shared_part_name
 from coldrt.diagnostics import Diagnostic, DiagnosticError, Span, error, warning
+from coldrt.limits import MAX_PARTS_PER_TASK
 from coldrt.sourcetext import KeyPath, TomlDocument
 
 TOP_KEYS = ("task", "types")
@@ -84,13 +85,18 @@ class _TaskReader:
                 continue
             entry.check_keys(TYPE_KEYS)
             count = entry.integer("count", required=True)
-            if count is not None and count < 1:
-                self.error("'count' must be at least 1", entry.span("count"))
+            if count is not None and not 1 <= count <= MAX_PARTS_PER_TASK:
+                self.error(f"'count' must be at least 1 and at most {MAX_PARTS_PER_TASK:,} (the parts a task may have)",
+                           entry.span("count"))
                 count = None
             route = self.route(name, entry)
             if count is None or route is None:
                 continue
             types.append(PartType(name=name, route=route, count=count))
+        total = sum(part_type.count for part_type in types)
+        if total > MAX_PARTS_PER_TASK:
+            self.error(f"the task makes {total:,} parts; a task may have at most {MAX_PARTS_PER_TASK:,}", table.span())
+            return ()
         clash = shared_part_name((t.name, t.count) for t in types)
         if clash is not None:
             part, first, second = clash

@@ -11,19 +11,20 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable, Mapping
-from pathlib import Path
 from typing import Any
 
 from coldrt.diagnostics import Diagnostic, DiagnosticError, Span, error
+from coldrt.limits import SourceKind, SourceRefused, read_source_bytes
 from coldrt.sourcetext import KeyPath, LineIndex, TomlDocument, TomlSyntaxError, parse_toml, value_at
 
 
 def read_toml(path: str) -> TomlDocument:
-    """Read and parse a TOML file; an unreadable file or a TOML syntax error raises DiagnosticError."""
+    """Read and parse a TOML file; a file that is unreadable, not a regular file, larger than
+    :mod:`coldrt.limits` allows or not valid TOML raises DiagnosticError."""
     try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise DiagnosticError([error(f"cannot read the file: {exc.strerror}", Span(path, 1, 1))]) from None
+        raw = read_source_bytes(path, SourceKind.TOML)
+    except SourceRefused as refused:
+        raise DiagnosticError([error(f"cannot read the file: {refused.reason}", Span(path, 1, 1))]) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

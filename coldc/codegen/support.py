@@ -69,16 +69,17 @@ def fingerprint(sources: Iterable[tuple[str, bytes]], generator: bytes) -> str:
     return digest.hexdigest()
 
 
-def write_atomically(target: Path, text: str) -> None:
-    """Write ASCII ``text`` to ``target`` so that an interrupted build never leaves half a module.
+def write_atomically(target: Path, text: str, encoding: str = "ascii") -> None:
+    """Write ``text`` to ``target`` so that an interrupted build (or a full disk) never leaves half a
+    file: a temporary file beside it, renamed over it once complete.
 
-    The module gets the permissions of any file the user writes (0666 less the umask), not the 0600
+    The file gets the permissions of any file the user writes (0666 less the umask), not the 0600
     of :func:`tempfile.mkstemp`: it is source code, for other users and tools to read.
     """
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = _new_file_beside(target)
     try:
-        with os.fdopen(handle, "w", encoding="ascii", newline="\n") as stream:
+        with os.fdopen(handle, "w", encoding=encoding, newline="\n") as stream:
             stream.write(text)
         os.replace(temporary, target)
     except BaseException:

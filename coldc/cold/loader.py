@@ -13,6 +13,7 @@ from pathlib import Path
 from coldc.cold import nodes
 from coldc.cold.parser import parse
 from coldrt.diagnostics import Diagnostic, Span, error
+from coldrt.limits import SourceKind, SourceRefused, read_source_text
 
 
 class SourceLoader:
@@ -27,11 +28,9 @@ class SourceLoader:
     def load(self, path: str, at: Span, chain: tuple[Path, ...]) -> None:
         identity = Path(path).resolve()
         try:
-            text = Path(path).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as problem:
-            reason = "it is not UTF-8 text" if isinstance(problem, UnicodeDecodeError) else (
-                problem.strerror or "it cannot be read").lower()
-            self.diagnostics.append(error(f"cannot read '{path}': {reason}", at))
+            text = read_source_text(path, SourceKind.COLD)
+        except SourceRefused as refused:
+            self.diagnostics.append(error(f"cannot read '{path}': {refused.reason}", at))
             self.failed_main = not chain
             return
         self._loaded.add(identity)

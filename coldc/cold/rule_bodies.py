@@ -13,6 +13,7 @@ from coldc.cold.suggestions import suggest
 from coldc.cold.written_words import WrittenWords
 from coldrt.cold.vocabulary import Multiplicity, Timing, TokenKind
 from coldrt.diagnostics import Diagnostic, Span, error, warning
+from coldrt.limits import MAX_SECONDS
 
 _QUANTIFIERS = {"?": (0, 1), "*": (0, None), "+": (1, None)}
 
@@ -180,6 +181,9 @@ class RuleBodyChecker:
         if window <= 0:
             self.report(error(f"impossible fusion window {fusion.window}{fusion.unit}: a gesture can only fall"
                               " within a window longer than zero", fusion.span))
+        elif not window <= MAX_SECONDS:
+            self.report(error(f"this fusion window is longer than the {MAX_SECONDS:g} s a time may be "
+                              "(docs/limits.md)", fusion.span))
         if fusion.capture is not None:
             self._capture(fusion.capture, context, state)
         index = len(self.fusions) + len(state.fusions)

@@ -1,12 +1,17 @@
 """The coldc commands for a cell and a task: plan, emit RAPID, verify it, derive travel times, export.
 
 Each reads a cell file and a task file (or a neutral instance), calls one stage and reports its
-diagnostics; the stages are imported inside the commands, so ``coldc --help`` stays quick.
+diagnostics; the stages are imported inside the commands, so ``coldc --help`` stays quick. Nothing a
+command is given is lost: every input must be a regular file, an output that is one of the inputs is
+a usage error, and every output is written atomically (a full disk leaves the previous file whole).
 """
 
 from __future__ import annotations
 
+import os
+import stat
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,6 +24,22 @@ if TYPE_CHECKING:
     from coldrt.cell.cell import Cell
     from coldrt.cell.task import Task
     from coldrt.planning.planner import PlanResult
+
+
+def refuse_unsafe_paths(inputs: Mapping[str, str | None], outputs: Mapping[str, str | None]) -> None:
+    """A usage error (exit 2) for an input that is not a regular file (``/dev/zero``, a FIFO: reading
+    it would never end) and for an output that is one of the inputs (``-o cell.toml`` would replace
+    the cell with RAPID text)."""
+    given = {name: path for name, path in inputs.items() if path is not None}
+    for name, path in given.items():
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise click.UsageError(f"{name} '{path}' is not a regular file")
+    for option, output in outputs.items():
+        if output is None or not os.path.exists(output):
+            continue
+        for name, path in given.items():
+            if os.path.samefile(output, path):
+                raise click.UsageError(f"{option} '{output}' is the {name} file: it would be overwritten")
 
 
 def load_problem(cell_path: str | None, task_path: str | None, instance_path: str | None) -> tuple[Cell, Task]:
@@ -53,6 +74,8 @@ def export() -> None:
               help="Directory domain.pddl and problem.pddl are written to (created if missing).")
 def export_pddl_command(cell_file: str | None, task_file: str | None, instance_file: str | None, out_dir: str) -> None:
     """PDDL 2.1 durative-action domain (from the cell's schemas) and problem (from the task)."""
+    outputs = {f"-o {name}": str(Path(out_dir) / name) for name in ("domain.pddl", "problem.pddl")}
+    refuse_unsafe_paths({"CELL": cell_file, "TASK": task_file, "--instance": instance_file}, outputs)
     try:
         cell, task = load_problem(cell_file, task_file, instance_file)
     except DiagnosticError as problem:
@@ -64,6 +87,9 @@ def export_pddl_command(cell_file: str | None, task_file: str | None, instance_f
     except ValueError as problem:
         click.echo(f"error: {problem}", err=True)
         sys.exit(1)
+    except OSError as problem:
+        click.echo(f"error: cannot write {out_dir}: {problem.strerror}", err=True)
+        sys.exit(1)
     for path in written:
         click.echo(f"wrote {path}")
 
@@ -71,10 +97,13 @@ def export_pddl_command(cell_file: str | None, task_file: str | None, instance_f
 def plan_or_exit(cell: Cell, task: Task, max_nodes: int | None, max_seconds: float | None,
                  max_width: int | None = None) -> PlanResult:
     """POPStar's plan for the task, or a message and exit 1 when it is infeasible or over budget."""
-    from coldrt.planning.planner import DEFAULT_MAX_WIDTH, BudgetExhausted, Infeasible, plan
+    from coldrt.planning.planner import DEFAULT_MAX_WIDTH, BudgetExhausted, Infeasible, ScheduleRejected, plan
 
     try:
         return plan(cell, task, max_nodes=max_nodes, max_seconds=max_seconds, max_width=max_width or DEFAULT_MAX_WIDTH)
+    except ScheduleRejected as problem:
+        click.echo(f"error: {problem}; please report it with the cell and task files", err=True)
+        sys.exit(1)
     except Infeasible as problem:
         click.echo(f"error: task {task.name!r} cannot be done in cell {cell.name!r}: {problem.reason}", err=True)
         sys.exit(1)
@@ -98,6 +127,8 @@ def plan_command(cell_file: str | None, task_file: str | None, instance_file: st
                  gantt_file: str | None, max_nodes: int | None, max_seconds: float | None,
                  max_width: int | None) -> None:
     """Plan and schedule a task with POPStar and print the schedule (times, robot order, makespan)."""
+    refuse_unsafe_paths({"CELL": cell_file, "TASK": task_file, "--instance": instance_file},
+                        {"--gantt": gantt_file})
     try:
         cell, task = load_problem(cell_file, task_file, instance_file)
     except DiagnosticError as problem:
@@ -131,6 +162,8 @@ def plan_command(cell_file: str | None, task_file: str | None, instance_file: st
 def rapid_command(cell_file: str, task_file: str, out_file: str, cyclic: bool, max_seconds: float | None,
                   detour: bool, templates_dir: str | None) -> None:
     """Plan a task and write the ABB RAPID module that runs it (docs/rapid.md)."""
+    eio_file = str(Path(out_file).with_name(Path(out_file).stem + "_EIO.cfg"))
+    refuse_unsafe_paths({"CELL": cell_file, "TASK": task_file}, {"-o": out_file, "the EIO file": eio_file})
     try:
         cell, task = load_problem(cell_file, task_file, None)
     except DiagnosticError as problem:
@@ -147,7 +180,6 @@ def rapid_command(cell_file: str, task_file: str, out_file: str, cyclic: bool, m
     except DiagnosticError as problem:
         fail(problem)
     write_output(out_file, program.text)
-    eio_file = str(Path(out_file).with_name(Path(out_file).stem + "_EIO.cfg"))
     write_output(eio_file, program.eio)
     click.echo(f"wrote {out_file}: module {program.module}, {program.steps} steps in main, "
                f"planned makespan {result.makespan:.2f} s")
@@ -176,6 +208,7 @@ PROGRESS_FROM = 20  # statements in main from which `coldc verify` shows a progr
 def verify_command(program: str, cell_file: str, task_file: str | None, as_json: bool, frames_dir: str | None,
                    makespan: float | None) -> None:
     """Run a RAPID program in the simulated cell and report what would go wrong (docs/verification.md)."""
+    refuse_unsafe_paths({"FILE.mod": program, "--cell": cell_file, "--task": task_file}, {})
     import json
 
     from coldc.cellfiles.cellfile import load_cell
@@ -229,6 +262,7 @@ def verify_command(program: str, cell_file: str, task_file: str | None, as_json:
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the motion planner.")
 def travel_command(cell_file: str, write: bool, seed: int) -> None:
     """Derive travel times from collision-free robot motions between the locations' approaches."""
+    refuse_unsafe_paths({"CELL": cell_file}, {})
     from coldc.cellfiles.cellfile import load_cell
     from coldc.cellfiles.travel import travel_toml, with_travel_table
     from coldrt.sim.motion import NoPath, travel_table
@@ -251,11 +285,11 @@ def travel_command(cell_file: str, write: bool, seed: int) -> None:
         click.echo(text, nl=False)
         return
     original = Path(cell_file).read_text(encoding="utf-8")
-    Path(cell_file).write_text(with_travel_table(original, text), encoding="utf-8")
+    write_output(cell_file, with_travel_table(original, text))
     try:
         load_cell(cell_file)
     except DiagnosticError as problem:
-        Path(cell_file).write_text(original, encoding="utf-8")
+        write_output(cell_file, original)
         click.echo(f"error: {cell_file}: the rewritten file did not read back, so it was left as it was", err=True)
         fail(problem)
     click.echo(f"wrote the [travel] table of {cell_file}", err=True)

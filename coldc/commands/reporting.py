@@ -12,13 +12,16 @@ from typing import NoReturn
 
 import click
 
+from coldc.codegen.support import write_atomically
 from coldrt.diagnostics import Diagnostic, DiagnosticError, render_json, render_text, sort_key
+from coldrt.limits import SourceKind, SourceRefused, read_source_text
 
 
 def _read_or_none(path: str) -> str | None:
+    """The text a diagnostic's line is shown from; None for what is not read (a device, a file too large)."""
     try:
-        return Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
+        return read_source_text(path, SourceKind.INSTANCE)  # the largest size of any kind coldc reads
+    except SourceRefused:
         return None
 
 
@@ -44,10 +47,9 @@ def fail(error: DiagnosticError) -> NoReturn:
 
 
 def write_output(path: str, text: str) -> None:
-    """Write a file a command produces, creating its folder; a failure is a message and exit 1."""
+    """Write a file a command produces, atomically, creating its folder; a failure is a message and exit 1."""
     try:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(text, encoding="utf-8")
+        write_atomically(Path(path), text, encoding="utf-8")
     except OSError as problem:
         click.echo(f"error: cannot write {path}: {problem.strerror}", err=True)
         sys.exit(1)

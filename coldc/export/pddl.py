@@ -34,6 +34,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from coldc.codegen.support import write_atomically
 from coldrt.cell.cell import Cell
 from coldrt.cell.domain import LOCATION_KINDS, ObjectKind, Problem, ground
 from coldrt.cell.schedule import DROP, LOAD, PROCESS, Schedule
@@ -113,12 +114,12 @@ class PddlExport:
     grounding: Problem = field(repr=False, compare=False)
 
     def write(self, directory: str | Path) -> tuple[Path, Path]:
-        """Write ``domain.pddl`` and ``problem.pddl`` into ``directory`` (created if needed)."""
+        """Write ``domain.pddl`` and ``problem.pddl`` into ``directory`` (created if needed), each
+        atomically, so a failed write leaves the previous file whole."""
         directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
         domain_path, problem_path = directory / "domain.pddl", directory / "problem.pddl"
-        domain_path.write_text(self.domain, encoding="utf-8")
-        problem_path.write_text(self.problem, encoding="utf-8")
+        write_atomically(domain_path, self.domain, encoding="utf-8")
+        write_atomically(problem_path, self.problem, encoding="utf-8")
         return domain_path, problem_path
 
 

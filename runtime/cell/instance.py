@@ -26,7 +26,16 @@ from coldrt.cell.cell import Cell, Gripper, Location, LocationKind, Robot
 from coldrt.cell.domain import DEFAULT_SCHEMAS
 from coldrt.cell.task import PartType, Stage, Task, Transition, shared_part_name
 from coldrt.diagnostics import Diagnostic, DiagnosticError, Span, error
-from coldrt.sourcetext import KeyPath, LineIndex, locate_json
+from coldrt.limits import (
+    MAX_GRIPPERS,
+    MAX_LOCATIONS,
+    MAX_PARTS_PER_TASK,
+    MAX_SECONDS,
+    SourceKind,
+    SourceRefused,
+    read_source_text,
+)
+from coldrt.sourcetext import KeyPath, LineIndex, locate_json, refuse_absurd_text, unusable_numbers
 
 SOURCE, SINK = "IN", "OUT"
 TOP_KEYS = ("name", "grippers", "handling", "start", "travel", "machines", "types", "order", "transition")
@@ -38,9 +47,10 @@ def load_instance(path: str | Path) -> tuple[Cell, Task]:
     """Read an instance file; every mistake in it is raised at once as a DiagnosticError."""
     path = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as problem:
-        raise DiagnosticError([error(f"cannot read the instance: {problem}", Span(path, 1, 1))]) from None
+        text = read_source_text(path, SourceKind.INSTANCE)
+    except SourceRefused as refused:
+        raise DiagnosticError([error(f"cannot read the instance: {refused.reason}", Span(path, 1, 1))]) from None
+    refuse_absurd_text(text, path, "json")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as problem:
@@ -116,6 +126,13 @@ def path_text(path: KeyPath) -> str:
     return "".join(parts) or "the instance"
 
 
+def _shown(value: Any) -> str:
+    """A value as JSON in a message, cut to 40 characters (only scalars are written out whole)."""
+    if isinstance(value, (dict, list)):
+        return "an object" if isinstance(value, dict) else "a list"
+    return json.dumps(value)[:40]
+
+
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
@@ -141,7 +158,7 @@ class _InstanceReader:
 
     def table(self, value: Any, path: KeyPath, allowed: Sequence[str] | None = None) -> dict:
         if not isinstance(value, dict):
-            self.fail(path, f"expected an object, found {json.dumps(value)[:40]}")
+            self.fail(path, f"expected an object, found {_shown(value)}")
             return {}
         if allowed is not None:
             for key in value:
@@ -157,14 +174,14 @@ class _InstanceReader:
         return table[key]
 
     def seconds(self, value: Any, path: KeyPath) -> float | None:
-        if not _is_number(value) or value < 0 or value != value or value == float("inf"):
-            self.fail(path, f"expected a time in seconds (a number >= 0), found {json.dumps(value)}")
+        if not _is_number(value) or not 0 <= value <= MAX_SECONDS:
+            self.fail(path, f"expected a time in seconds (a number from 0 to {MAX_SECONDS:g}), found {_shown(value)}")
             return None
         return float(value)
 
-    def whole(self, value: Any, path: KeyPath, minimum: int) -> int | None:
-        if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-            self.fail(path, f"expected a whole number >= {minimum}, found {json.dumps(value)}")
+    def whole(self, value: Any, path: KeyPath, minimum: int, maximum: int) -> int | None:
+        if not isinstance(value, int) or isinstance(value, bool) or not minimum <= value <= maximum:
+            self.fail(path, f"expected a whole number from {minimum} to {maximum:,}, found {_shown(value)}")
             return None
         return value
 
@@ -175,7 +192,7 @@ class _InstanceReader:
         good = []
         for index, name in enumerate(value):
             if not isinstance(name, str) or not name:
-                self.fail(path + (index,), f"expected a name, found {json.dumps(name)}")
+                self.fail(path + (index,), f"expected a name, found {_shown(name)}")
             else:
                 good.append(name)
         return good
@@ -183,6 +200,10 @@ class _InstanceReader:
     # -- the instance ---------------------------------------------------------------------------------
 
     def read(self, data: Any) -> tuple[Cell, Task]:
+        for path, why in unusable_numbers(data, None):
+            self.fail(path, why)
+        if self.diagnostics:
+            raise DiagnosticError(self.diagnostics)
         top = self.table(data, (), TOP_KEYS)
         if not isinstance(data, dict):
             raise DiagnosticError(self.diagnostics)
@@ -230,12 +251,16 @@ class _InstanceReader:
                 if gripper in names[:index]:
                     self.fail(("grippers", index), f"gripper '{gripper}' is named twice")
             return names
-        count = self.whole(value, ("grippers",), 1) if value is not MISSING else None
+        count = self.whole(value, ("grippers",), 1, MAX_GRIPPERS) if value is not MISSING else None
         return _default_gripper_names(count or 0)
 
     def machines(self, value: Any) -> dict[str, dict[str, float]]:
         machines: dict[str, dict[str, float]] = {}
-        for machine, spec in self.table(value, ("machines",)).items() if value is not MISSING else ():
+        written = self.table(value, ("machines",)) if value is not MISSING else {}
+        if len(written) > MAX_LOCATIONS - 2:
+            self.fail(("machines",), f"{len(written)} machines; an instance may have at most {MAX_LOCATIONS - 2}")
+            return machines
+        for machine, spec in written.items():
             path: KeyPath = ("machines", machine)
             if machine in (SOURCE, SINK) or not machine:
                 self.fail(path, f"a machine cannot be named '{machine}' ({SOURCE} and {SINK} are the source and sink)")
@@ -290,7 +315,8 @@ class _InstanceReader:
             if not isinstance(spec, dict):
                 continue
             count_value = self.required(table, "count", path)
-            count = self.whole(count_value, path + ("count",), 0) if count_value is not MISSING else None
+            count = self.whole(count_value, path + ("count",), 0, MAX_PARTS_PER_TASK) \
+                if count_value is not MISSING else None
             route_value = self.required(table, "route", path)
             stages = []
             if route_value is not MISSING and not isinstance(route_value, list):
@@ -310,6 +336,11 @@ class _InstanceReader:
                 stages.append(Stage(tuple(stage)))
             if count is not None:
                 types.append(PartType(type_name, tuple(stages), count))
+        total = sum(part_type.count for part_type in types)
+        if total > MAX_PARTS_PER_TASK:
+            self.fail(("types",), f"the instance makes {total:,} parts; an instance may have at most "
+                                  f"{MAX_PARTS_PER_TASK:,}")
+            return []
         self.unique_part_names(types)
         return types
 
@@ -341,5 +372,5 @@ class _InstanceReader:
             return Transition(value)
         except ValueError:
             choices = ", ".join(f'"{t.value}"' for t in Transition)
-            self.fail(("transition",), f"expected one of {choices}, found {json.dumps(value)}")
+            self.fail(("transition",), f"expected one of {choices}, found {_shown(value)}")
             return Transition.FINISHED

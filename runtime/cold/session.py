@@ -27,14 +27,9 @@ from coldrt.cold.evaluation import Evaluation, EvaluationMemo, GestureBinder, Op
 from coldrt.cold.events import Event, Gesture, Press, Word
 from coldrt.cold.meaning import Value
 from coldrt.cold.vocabulary import TokenKind
+from coldrt.limits import MAX_NUMBER_DIGITS, MAX_UTTERANCE_EVENTS
 
 _DIGITS = re.compile(r"[0-9]+(\.[0-9]+)?")
-
-UTTERANCE_EVENTS = 300
-"""The most events (words, gestures, skipped fillers) one utterance takes; later ones are rejected.
-A chain of pieces is a right-recursive rule, whose frame is rebuilt from its last piece on after every
-word, so a word costs time in proportion to the utterance so far (28 ms at word 300 on a 2-core
-machine); spoken instructions are 10 to 60 words."""
 
 
 class ParseStatus(str, Enum):
@@ -136,8 +131,8 @@ class Session:
         return tuple(self._events)
 
     def feed(self, event: Event) -> Update:
-        if len(self._events) >= UTTERANCE_EVENTS:
-            return self._rejected(event, f"one utterance takes at most {UTTERANCE_EVENTS} words and gestures;"
+        if len(self._events) >= MAX_UTTERANCE_EVENTS:
+            return self._rejected(event, f"one utterance takes at most {MAX_UTTERANCE_EVENTS} words and gestures;"
                                          " end this one (a pause) and say the rest as the next")
         terminals, problem = self._terminals(event)
         if problem is not None:
@@ -259,6 +254,9 @@ class Session:
                 return [], "the grammar has no words modality"
             found = [self.grammar.word_terminals[event.text]] if event.text in self.grammar.word_terminals else []
             if self.grammar.tables.digits and _DIGITS.fullmatch(event.text):
+                if len(event.text) > MAX_NUMBER_DIGITS:
+                    return [], (f"a number of {len(event.text)} digits is longer than any this session takes"
+                                f" ({MAX_NUMBER_DIGITS} digits at most)")
                 found.append(self.grammar.tables.digits)
             return found, None  # none found: an unknown word, which may still be a filler
         modality = next((m for m in description.modalities if m.name == event.modality), None)

@@ -4,8 +4,10 @@
 checks that the task can be done at all (:mod:`coldrt.planning.popstar.analysis`), and searches for a
 partial-order plan ⟨A, O, L⟩ of minimal makespan (:mod:`coldrt.planning.popstar.search`). The result holds the
 plan (steps with the resources they occupy, ordering constraints, causal links), its earliest-start
-schedule, and how the search went. The planner obeys whatever schemas the cell carries: preconditions,
-add and delete lists and durations all come from them.
+schedule, and how the search went. Before it is returned, the schedule is checked by the independent
+validator (:mod:`coldrt.planning.validate`): a schedule it rejects is a planner bug, raised as
+:class:`ScheduleRejected` rather than printed as if it were a plan. The planner obeys whatever schemas
+the cell carries: preconditions, add and delete lists and durations all come from them.
 
 Outcomes: a :class:`PlanResult`; :class:`Infeasible` when the task cannot be done (its ``reason`` says
 why in the user's terms); :class:`BudgetExhausted` when the node or time budget ran out before any
@@ -27,8 +29,9 @@ from coldrt.planning.popstar import analysis
 from coldrt.planning.popstar.compiled import Compiled
 from coldrt.planning.popstar.partial_plan import CausalLink, PartialOrderPlan, Step
 from coldrt.planning.popstar.search import Search
+from coldrt.planning.validate import Violation, validate
 
-__all__ = ["plan", "format_result", "PlanResult", "SearchStats", "Infeasible", "BudgetExhausted",
+__all__ = ["plan", "format_result", "PlanResult", "SearchStats", "Infeasible", "BudgetExhausted", "ScheduleRejected",
            "PartialOrderPlan", "Step", "CausalLink", "DEFAULT_MAX_WIDTH"]
 
 DEFAULT_MAX_WIDTH = 32
@@ -55,6 +58,16 @@ class BudgetExhausted(Exception):
         self.seconds = seconds
         super().__init__(
             f"the planning budget ran out after {nodes} nodes and {seconds:.2f} s before any complete plan")
+
+
+class ScheduleRejected(Exception):
+    """An internal error: the schedule POPStar found breaks the semantics its validator checks."""
+
+    def __init__(self, violations: tuple[Violation, ...]):
+        self.violations = violations
+        shown = "; ".join(str(violation) for violation in violations[:3])
+        more = f" and {len(violations) - 3} more" if len(violations) > 3 else ""
+        super().__init__(f"internal error: the planner's schedule fails its validator: {shown}{more}")
 
 
 @dataclass(frozen=True)
@@ -108,9 +121,13 @@ def plan(
         raise Infeasible("deadlock", analysis.deadlock(compiled, outcome.furthest))
     stopped = "budget" if outcome.out_of_budget else "exhaustive" if outcome.exhaustive else "max-width"
     partial_order = outcome.best.plan(compiled)
+    schedule = partial_order.schedule()
+    violations = validate(cell, task, schedule)
+    if violations:
+        raise ScheduleRejected(violations)
     return PlanResult(
         plan=partial_order,
-        schedule=partial_order.schedule(),
+        schedule=schedule,
         stats=SearchStats(outcome.nodes, seconds, outcome.passes, outcome.width, stopped),
     )
 

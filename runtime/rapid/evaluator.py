@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from coldrt.limits import RAPID_NUM_MAX
 from coldrt.rapid.data import (
     RECORD_FIELDS,
     RapidError,
@@ -216,7 +217,11 @@ class Evaluator:
             "DIV": lambda: int(a / b), "MOD": lambda: int(math.fmod(a, b)),
             "<": lambda: a < b, "<=": lambda: a <= b, ">": lambda: a > b, ">=": lambda: a >= b,
         }
-        return operations[op]()
+        result = operations[op]()
+        if not isinstance(result, bool) and not abs(result) <= RAPID_NUM_MAX:
+            raise RapidError(f"{a:g} {op} {b:g} is beyond RAPID's num range (at most {RAPID_NUM_MAX:.8E} either way)",
+                             expr)
+        return result
 
     def _function(self, call: RapidFunctionCall) -> Any:
         required = [self.eval(expr) for expr in call.required()]

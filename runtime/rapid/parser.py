@@ -19,6 +19,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 from lark.tree import Meta
 
 from coldrt.diagnostics import DiagnosticError, Span, error
+from coldrt.limits import MAX_NESTING, MAX_NUMBER_DIGITS, MAX_OPERATORS, RAPID_NUM_MAX
 from coldrt.rapid.names import IDENTIFIER_LIMIT, RESERVED_WORDS, STRING_LIMIT
 from coldrt.rapid.subset import UNSUPPORTED, UNSUPPORTED_WORDS
 from coldrt.rapid.syntax_errors import describe_syntax_error, token_start
@@ -119,8 +120,53 @@ def _decode_string(token: Token) -> str:
     return value
 
 
-def _number(text: str) -> int | float:
-    return int(text) if text.isdigit() else float(text)
+def _number(token: Token) -> int | float:
+    """A number literal's value; one RAPID's ``num`` cannot hold is refused at its column."""
+    text = token.value
+    digits = sum(character.isdigit() for character in text)
+    if digits > MAX_NUMBER_DIGITS:
+        raise _Refusal(f"a number of {digits} digits; at most {MAX_NUMBER_DIGITS} are read", *token_start(token))
+    value = float(text)
+    if not abs(value) <= RAPID_NUM_MAX:
+        raise _Refusal(f"{text} is beyond RAPID's num range (at most {RAPID_NUM_MAX:.8E} either way)",
+                       *token_start(token))
+    return int(text) if text.isdigit() else value
+
+
+_OPENERS = {"LPAR", "LSQB", "LBRACE", "THEN", "DO", "TEST"}
+_CLOSERS = {"RPAR", "RSQB", "RBRACE", "ENDIF", "ENDWHILE", "ENDFOR", "ENDTEST"}
+_OPERATORS = {"ADD_OPERATOR", "STAR", "SLASH", "DIV", "MOD", "AND", "OR", "XOR", "NOT", "RELATIONAL_OPERATOR"}
+
+
+def _depth_problem(text: str, path: str) -> DiagnosticError | None:
+    """The first bracket or block nested deeper than :data:`~coldrt.limits.MAX_NESTING`, or operator
+    past :data:`~coldrt.limits.MAX_OPERATORS` in one statement, found by the lexer alone: the syntax
+    tree is a level deeper for each, and the transformer, the checks and the interpreter recurse once
+    a level. ``ELSEIF … THEN`` opens no level (its IF did); text the lexer cannot read is left for the
+    parser to report."""
+    depth = operators = 0
+    after_elseif = False
+    try:
+        for token in lark_parser().lex(text):
+            if token.type in _OPENERS and not (token.type == "THEN" and after_elseif):
+                depth += 1
+                if depth > MAX_NESTING:
+                    message = f"nested more than {MAX_NESTING} levels deep (brackets and blocks)"
+                    return DiagnosticError([error(message, Span(path, *token_start(token)))])
+            elif token.type in _CLOSERS:
+                depth = max(depth - 1, 0)
+            if token.type in _OPERATORS:
+                operators += 1
+            elif token.type == "SEMICOLON":
+                operators = 0
+            if operators > MAX_OPERATORS:
+                message = f"more than {MAX_OPERATORS} operators in one statement"
+                return DiagnosticError([error(message, Span(path, *token_start(token)))])
+            if token.type in ("ELSEIF", "THEN"):
+                after_elseif = token.type == "ELSEIF"
+    except (UnexpectedInput, _Refusal):
+        return None
+    return None
 
 
 class _Position(TypedDict):
@@ -430,6 +476,9 @@ def parse_module(text: str, path: str) -> Module:
     """The syntax tree of ``text``, its comments included. Raises DiagnosticError at the first
     syntax error or construct outside the subset."""
     parser = lark_parser()
+    too_deep = _depth_problem(text, path)
+    if too_deep is not None:
+        raise too_deep
     try:
         module = _ToSyntaxTree().transform(parser.parse(text))
     except _Refusal as refusal:

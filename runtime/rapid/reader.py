@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from coldrt.diagnostics import DiagnosticError, Span, error
+from coldrt.limits import SourceKind, SourceRefused, read_source_text
 from coldrt.rapid.module_checks import module_problems, program_problems
 from coldrt.rapid.parser import parse_module
 from coldrt.rapid.syntax_tree import Module
@@ -46,11 +47,7 @@ def read_rapid_file(path: str | Path) -> Module:
 
 
 def _text_of(path: str | Path) -> str:
-    source = Path(path)
     try:
-        text = source.read_text(encoding="utf-8")
-    except UnicodeDecodeError as problem:
-        raise DiagnosticError([error(f"not UTF-8 text ({problem.reason})", Span(str(path), 1, 1))]) from None
-    except OSError as problem:
-        raise DiagnosticError([error(f"cannot read the file: {problem.strerror}", Span(str(path), 1, 1))]) from None
-    return text
+        return read_source_text(path, SourceKind.RAPID)
+    except SourceRefused as refused:
+        raise DiagnosticError([error(f"cannot read the file: {refused.reason}", Span(str(path), 1, 1))]) from None

@@ -23,6 +23,7 @@ from enum import Enum
 from coldrt.cell.cell import Cell, LocationKind
 from coldrt.cell.task import PartType, Stage, Task, Transition
 from coldrt.cold.meaning import Record, RouteStage, Symbol, Target, Value
+from coldrt.limits import MAX_PARTS_PER_TASK
 
 
 class ProblemKind(str, Enum):
@@ -122,10 +123,15 @@ class _Mapper:
         transition = self.order(frame.get("order"))
         said = [self.said_type(index, job) for index, job in enumerate(jobs)]
         types: list[PartType] = []
+        total = 0
         for index, job in enumerate(jobs):
             part_type = self.part_type(index, job, said)
             if part_type is not None:
                 types.append(part_type)
+                total += part_type.count
+                if total > MAX_PARTS_PER_TASK:  # each count is within the limit, all of them are not
+                    self.problem(ProblemKind.INVALID_COUNT, f"{total:,} parts in all is more than one task may"
+                                 f" have ({MAX_PARTS_PER_TASK:,})", job=index, subject=str(part_type.count))
         self.check_distinct(types)
         if self.problems:
             raise LandmarkError(tuple(self.problems))
@@ -176,6 +182,10 @@ class _Mapper:
                 or value < 1):
             self.problem(ProblemKind.INVALID_COUNT, f"a count is a whole number of at least 1, "
                          f"not {_shown(value)}", job=index, subject=_shown(value))
+            return None
+        if value > MAX_PARTS_PER_TASK:
+            self.problem(ProblemKind.INVALID_COUNT, f"{int(value):,} parts is more than one task may have"
+                         f" ({MAX_PARTS_PER_TASK:,})", job=index, subject=_shown(value))
             return None
         return int(value)
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from coldrt.diagnostics import DiagnosticError, Span, error
+from coldrt.limits import MAX_METRES, SourceKind, SourceRefused, read_source_text
 from coldrt.sourcetext import TomlDocument, TomlSyntaxError, parse_toml
 from coldrt.spatial.scene import DEFAULT_ROBOT, DEFAULT_VIEWER, ObjectScene, Observer, SceneObject
 from coldrt.spatial.vectors import Vector
@@ -21,9 +22,9 @@ _OBJECT_KEYS = ("position", "kind", "color", "shape", "size")
 def load_scene(path: str | Path) -> ObjectScene:
     """Read a scene file (docs/spatial.md); every mistake is a DiagnosticError at file:line:col."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as problem:
-        raise DiagnosticError([error(f"cannot read {str(path)!r}: {problem}", Span(str(path), 1, 1))]) from None
+        text = read_source_text(path, SourceKind.TOML)
+    except SourceRefused as refused:
+        raise DiagnosticError([error(f"cannot read {str(path)!r}: {refused.reason}", Span(str(path), 1, 1))]) from None
     return scene_from_toml(text, str(path))
 
 
@@ -99,9 +100,10 @@ class _SceneReader:
                 self.fail(f"{'.'.join(path[:-1])} needs a {path[-1]} = [x, y, z] (metres)", path[:-1])
             return None
         if (not isinstance(value, list) or len(value) != 3
-                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c)
+                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and abs(c) <= MAX_METRES
                            for c in value)):
-            self.fail(f"{'.'.join(path)} must be three finite numbers [x, y, z] (metres)", path)
+            self.fail(f"{'.'.join(path)} must be three numbers [x, y, z] (metres, at most {MAX_METRES:g} "
+                      "either way)", path)
             return None
         return (float(value[0]), float(value[1]), float(value[2]))
 

@@ -107,8 +107,8 @@ def test_several_mistakes_are_reported_together(tmp_path):
     text = EXAMPLE.replace('"grippers": 2', '"grippers": true').replace('"handling": 1.0', '"handling": -1')
     text = text.replace('"count": 6', '"count": 6, "colour": "red"')
     assert errors(tmp_path, text) == [
-        "3:15: grippers: expected a whole number >= 1, found true",
-        "4:15: handling: expected a time in seconds (a number >= 0), found -1",
+        "3:15: grippers: expected a whole number from 1 to 64, found true",
+        "4:15: handling: expected a time in seconds (a number from 0 to 86400), found -1",
         "9:68: types.A.colour: unknown key 'colour' (expected one of: route, count)",
     ]
 

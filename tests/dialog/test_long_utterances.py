@@ -7,7 +7,8 @@ from support.modules import import_module_file
 
 from coldc.codegen.grammar_module import build_grammar
 from coldrt.cold.events import Word
-from coldrt.cold.session import UTTERANCE_EVENTS, ParseStatus, Session
+from coldrt.cold.session import ParseStatus, Session
+from coldrt.limits import MAX_UTTERANCE_EVENTS
 
 GRAMMAR = """\
 grammar chains;
@@ -28,18 +29,18 @@ def chains(tmp_path_factory):
 
 def test_a_chain_as_long_as_an_utterance_may_be_is_evaluated_to_its_last_word(chains):
     session = Session(chains)
-    for index in range(UTTERANCE_EVENTS):
+    for index in range(MAX_UTTERANCE_EVENTS):
         update = session.feed(Word("part", float(index)))
     assert update.status == ParseStatus.COMPLETE
-    assert update.frame["count"] == UTTERANCE_EVENTS
+    assert update.frame["count"] == MAX_UTTERANCE_EVENTS
 
 
 def test_a_word_past_the_limit_is_rejected_with_the_limit_and_the_command_kept(chains):
     session = Session(chains)
-    for index in range(UTTERANCE_EVENTS):
+    for index in range(MAX_UTTERANCE_EVENTS):
         session.feed(Word("part", float(index)))
-    update = session.feed(Word("part", float(UTTERANCE_EVENTS)))
+    update = session.feed(Word("part", float(MAX_UTTERANCE_EVENTS)))
     assert update.status == ParseStatus.REJECTED
-    assert f"at most {UTTERANCE_EVENTS} words" in update.message
-    assert session.current().frame["count"] == UTTERANCE_EVENTS
-    assert len(session.events) == UTTERANCE_EVENTS
+    assert f"at most {MAX_UTTERANCE_EVENTS} words" in update.message
+    assert session.current().frame["count"] == MAX_UTTERANCE_EVENTS
+    assert len(session.events) == MAX_UTTERANCE_EVENTS

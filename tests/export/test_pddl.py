@@ -125,7 +125,7 @@ def test_the_cli_reports_instance_mistakes_with_their_place(tmp_path):
     bad.write_text('{\n  "grippers": 0\n}\n')
     result = CliRunner().invoke(main, ["export", "pddl", "--instance", str(bad), "-o", str(tmp_path / "out")])
     assert result.exit_code == 1
-    assert f"{bad}:2:15: error: grippers: expected a whole number >= 1, found 0" in result.output
+    assert f"{bad}:2:15: error: grippers: expected a whole number from 1 to 64, found 0" in result.output
     assert not (tmp_path / "out").exists()
 
 

@@ -508,7 +508,7 @@ def test_file_problems_are_diagnostics(tmp_path):
         read_rapid_file(tmp_path / "missing.mod")
     latin = tmp_path / "latin.mod"
     latin.write_bytes("MODULE m\n  ! Fr\xe4se\nENDMODULE\n".encode("latin-1"))
-    with pytest.raises(DiagnosticError, match=r"latin\.mod:1:1: error: not UTF-8 text"):
+    with pytest.raises(DiagnosticError, match=r"latin\.mod:1:1: error: cannot read the file: it is not UTF-8 text"):
         read_rapid_file(latin)
 
 

@@ -256,7 +256,7 @@ def test_a_scene_file_without_observers_uses_the_documented_defaults():
 
 
 @pytest.mark.parametrize("text, line, message", [
-    ("[objects.a]\nposition = [0, 0]\n", 2, "objects.a.position must be three finite numbers"),
+    ("[objects.a]\nposition = [0, 0]\n", 2, "objects.a.position must be three numbers"),
     ("[objects.a]\nkind = \"box\"\n", 1, "objects.a needs a position = [x, y, z]"),
     ("[objects.a]\nposition = [0, 0, 0]\ncolour = \"red\"\n", 3, "unknown key 'colour' in objects.a"),
     ("[scene]\nname = \"x\"\n\n[viewer]\ndirection = [0, 0, -1]\n", 5, "viewer.direction needs a horizontal part"),
