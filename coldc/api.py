@@ -30,7 +30,7 @@ from coldrt.cell.task import Task
 from coldrt.cold.compiled import CompiledGrammar
 from coldrt.diagnostics import Diagnostic
 from coldrt.dialog.dialog import DialogSession, DialogUpdate
-from coldrt.dialog.session_file import SessionStep, import_grammar, load_session, play
+from coldrt.dialog.session_file import SessionStep, exchanges, import_grammar, load_session
 from coldrt.spatial.scene import ObjectScene
 from coldrt.spatial.scene_file import load_scene
 
@@ -93,7 +93,7 @@ def start_session(grammar: Grammar, *, scene: ObjectScene | None = None, cell: C
 
 def run_session(session: DialogSession, steps: Iterable[SessionStep]) -> tuple[Exchange, ...]:
     """Feed every step to the session, in order, keeping each update."""
-    return tuple(Exchange(step, play(session, step)) for step in steps)
+    return tuple(Exchange(step, update) for step, update in exchanges(session, steps))
 
 
 def accepted_task(exchanges: Iterable[Exchange]) -> Task | None:

@@ -339,28 +339,33 @@ def replay(phrasing: Phrasing, grammar: CompiledGrammar, *, cell: Cell | None = 
            scene: ObjectScene | None = None) -> Result:
     """Play ``phrasing`` in a fresh session and judge what the dialog did."""
     session = DialogSession(grammar, cell=cell, scene=scene)
-    accepted: list[Outcome | None] = []
-    update = session.current()
-
-    def take(next_update: DialogUpdate) -> DialogUpdate:
-        if next_update.accepted and not update.accepted:
-            accepted.append(_outcome(next_update, cell is not None))
-        return next_update
-
+    updates: list[DialogUpdate] = []
     time = 0.0
     try:
         for turn in phrasing.turns:
             steps = read_typed(turn, time, grammar.description, scene, spacing=WORD_SPACING)
-            for step in steps:
-                update = take(play(session, step))
+            updates += [play(session, step) for step in steps]
             time += len(steps) * WORD_SPACING + TURN_GAP
-            update = take(session.end())
+            updates.append(session.end())
     except StepError as problem:  # a corpus mistake (a gesture the grammar has no modality for)
         raise DiagnosticError((error(f"cannot replay: {problem}", phrasing.where),)) from None
-    if update.confirmation is not None:
-        update = take(session.feed(Word("yes", time)))
-        update = take(session.end())
-    return Result(phrasing, _verdict(phrasing, accepted, update), _got(accepted, update))
+    return judge(phrasing, session, updates, time)
+
+
+def judge(phrasing: Phrasing, session: DialogSession, updates: Sequence[DialogUpdate], time: float) -> Result:
+    """What the dialog did with ``phrasing``, from every update its session gave in order (however the
+    words came: typed or heard); a pending confirmation is answered "yes" at ``time`` first."""
+    updates = list(updates)
+    if updates and updates[-1].confirmation is not None:
+        updates += [session.feed(Word("yes", time)), session.end()]
+    accepted: list[Outcome | None] = []
+    previous_accepted = False
+    for update in updates:
+        if update.accepted and not previous_accepted:
+            accepted.append(_outcome(update, session.cell is not None))
+        previous_accepted = update.accepted
+    last = updates[-1] if updates else session.current()
+    return Result(phrasing, _verdict(phrasing, accepted, last), _got(accepted, last))
 
 
 def _verdict(phrasing: Phrasing, accepted: Sequence[Outcome | None], last: DialogUpdate) -> Verdict:

@@ -39,6 +39,7 @@ from coldc import __version__
 from coldc.codegen import python_source
 from coldc.codegen import support as codegen_support
 from coldc.codegen.python_source import INDENT, Source
+from coldc.codegen.speech_grammar import speech_grammars
 from coldc.codegen.support import BuildResult
 from coldc.cold import ir
 from coldc.cold.checker import check_grammar
@@ -271,7 +272,8 @@ class _Shapes:
 # --- the module -----------------------------------------------------------------------------------------
 
 
-def _description(grammar: ir.CheckedGrammar, lowered: LoweredGrammar) -> runtime.GrammarDescription:
+def _description(grammar: ir.CheckedGrammar, lowered: LoweredGrammar,
+                 speech: tuple[runtime.SpeechGrammarSpec, ...]) -> runtime.GrammarDescription:
     lowered_names = dict(lowered.names)
     modalities = []
     for modality in grammar.modalities:
@@ -300,6 +302,7 @@ def _description(grammar: ir.CheckedGrammar, lowered: LoweredGrammar) -> runtime
             turn.expect) for turn in grammar.dialog),
         digits=lowered.digits is not None,
         fillers=tuple(" ".join(words) for words in grammar.fillers),
+        speech=speech,
     )
 
 
@@ -335,7 +338,8 @@ def _generator_digest() -> bytes:
 
 
 def render_grammar_module(grammar: ir.CheckedGrammar, lowered: LoweredGrammar, table: runtime.LalrTable,
-                          sources: tuple[tuple[str, bytes], ...]) -> str:
+                          sources: tuple[tuple[str, bytes], ...],
+                          speech: tuple[runtime.SpeechGrammarSpec, ...] = ()) -> str:
     """The module's text; ``sources`` are (name relative to the main file, bytes), the main file first;
     ``lowered`` and ``table`` are what the checker's analysis built for ``grammar``."""
     actions = _Actions(dict(zip(grammar.files, (name for name, _ in sources))))
@@ -354,7 +358,7 @@ def render_grammar_module(grammar: ir.CheckedGrammar, lowered: LoweredGrammar, t
         uses_library="_lib" in actions.uses,
         actions=actions.functions(),
         action_names=actions.names(),
-        description_literal=literal(_description(grammar, lowered)),
+        description_literal=literal(_description(grammar, lowered, speech)),
         tables_literal=literal(tables),
     )
 
@@ -398,16 +402,19 @@ def build_grammar(source: str, out_dir: str) -> BuildResult:
     if _up_to_date(target, main_dir):
         return BuildResult(target, written=False)
     with collector_paused():  # over checking and rendering both: resuming in between cost a full collection
-        text, diagnostics = _module_text(source, main_dir)
+        text, diagnostics, speech = _module_text(source, main_dir)
     try:
         codegen_support.write_atomically(target, text)
+        for spec in speech:  # the recogniser's grammar beside the module, for people and other tools
+            codegen_support.write_atomically(target.with_name(f"{target.stem}.{spec.modality}.jsgf"), spec.jsgf)
     except OSError as exc:
         raise DiagnosticError([error(f"cannot write the module: {exc.strerror}", Span(str(target), 1, 1))]) from None
     return BuildResult(target, written=True, warnings=tuple(diagnostics))
 
 
-def _module_text(source: str, main_dir: Path) -> tuple[str, tuple[Diagnostic, ...]]:
-    """The module's text for a grammar without errors, and the grammar's warnings."""
+def _module_text(source: str, main_dir: Path
+                 ) -> tuple[str, tuple[Diagnostic, ...], tuple[runtime.SpeechGrammarSpec, ...]]:
+    """The module's text for a grammar without errors, the grammar's warnings, and its speech grammars."""
     checked = check_grammar(source)
     grammar, diagnostics = checked.grammar, checked.diagnostics
     if grammar is None:
@@ -422,4 +429,7 @@ def _module_text(source: str, main_dir: Path) -> tuple[str, tuple[Diagnostic, ..
     if sources is None:
         raise DiagnosticError([error("a source file changed or vanished while it was being built",
                                      Span(source, 1, 1))])
-    return render_grammar_module(grammar, checked.lowered, checked.table, sources), diagnostics
+    speech, problems = speech_grammars(grammar, checked.lowered, dict(zip(grammar.files, (n for n, _ in sources))))
+    if problems:
+        raise DiagnosticError([*diagnostics, *problems])
+    return render_grammar_module(grammar, checked.lowered, checked.table, sources, speech), diagnostics, speech

@@ -136,9 +136,11 @@ class _GrammarChecker:
         start = self._start(rules)
         dialog = DialogChecker(self.report).turns(self.files, rules)
         fillers = self._fillers([d for d in declarations if isinstance(d, nodes.FillerDeclaration)], rules, lexicons)
+        pronunciations = self._pronunciations(
+            [d for d in declarations if isinstance(d, nodes.PronunciationDeclaration)], rules, lexicons, fillers)
         grammar = ir.CheckedGrammar(name, start, tuple(self.modalities.values()), tuple(lexicons), tuple(rules),
                                     tuple(self.rule_bodies.fusions), dialog,
-                                    tuple(source.path for source in self.files), fillers)
+                                    tuple(source.path for source in self.files), fillers, pronunciations)
         if start is not None:
             self._report_unreachable(grammar)
         if not any(d.is_error for d in self.diagnostics):
@@ -268,6 +270,38 @@ class _GrammarChecker:
                                     " parser cannot take it, it is skipped instead of being reported as not"
                                     " understood", item.span))
         return tuple(phrases)
+
+    # spoken forms
+    def _pronunciations(self, declarations: list[nodes.PronunciationDeclaration], rules: list[ir.Rule],
+                        lexicons: list[ir.Lexicon], fillers: tuple[tuple[str, ...], ...]
+                        ) -> tuple[ir.Pronunciation, ...]:
+        """The spoken forms of all files' ``pronounce`` declarations, one per word (the phones are checked
+        against the acoustic model when the speech grammar is built)."""
+        vocabulary = _vocabulary(rules, lexicons) | {word for phrase in fillers for word in phrase}
+        found: dict[str, ir.Pronunciation] = {}
+        for declaration in declarations:
+            word, spoken = declaration.word, declaration.spoken
+            said = tuple(spoken.value.split())
+            if len(word.value.split()) != 1 or word.value != word.value.strip():
+                self.report(error(f"a spoken form is given for one word: \"{word.value}\" is not one word"
+                                  " (give each word of a phrase its own)", word.span))
+            elif not said:
+                self.report(error("an empty spoken form says nothing", spoken.span))
+            elif word.value in found:
+                self.report(error(f"the word \"{word.value}\" is given a spoken form twice", declaration.span,
+                                  f"first at {found[word.value].span}"))
+            elif declaration.phones and spoken.value != spoken.value.upper():
+                self.report(error("phones are written in upper case, as in the dictionary: write"
+                                  f" \"{spoken.value.upper()}\"", spoken.span))
+            elif not declaration.phones and spoken.value != spoken.value.lower():
+                self.report(error(f"a spoken form is written in lower-case words: write \"{spoken.value.lower()}\""
+                                  " (or 'as phones \"...\"' for ARPAbet phones)", spoken.span))
+            else:
+                found[word.value] = ir.Pronunciation(word.value, said, declaration.phones, declaration.span)
+                if word.value not in vocabulary:
+                    self.report(warning(f"the word \"{word.value}\" is in no rule, lexicon or filler: its spoken"
+                                        " form is never used", word.span))
+        return tuple(found.values())
 
     # lexicons
     def _lexicon(self, declaration: nodes.LexiconDeclaration) -> ir.Lexicon:

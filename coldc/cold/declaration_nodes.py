@@ -1,5 +1,5 @@
 """Tree -> nodes for COLD's declarations: the file, grammar, import, start, modality, lexicon and rule
-declarations, and the dialog table and filler list."""
+declarations, and the dialog table, filler list and spoken forms."""
 
 from __future__ import annotations
 
@@ -50,7 +50,8 @@ class DeclarationNodes(NodeBuilder):
 
 
 class DialogNodes(NodeBuilder):
-    """The dialog table's entries and the filler list, which shape the conversation rather than the parse."""
+    """The dialog table's entries, the filler list and the spoken forms, which shape the conversation
+    rather than the parse."""
 
     def dialog_decl(self, extent, children):
         return nodes.DialogDeclaration(tuple(children), self._span(extent))
@@ -71,6 +72,16 @@ class DialogNodes(NodeBuilder):
 
     def filler_none(self, extent, children):
         return nodes.FillerKeyword("none", self._span(extent))
+
+    def pronounce_decl(self, extent, children):
+        word, (spoken, phones) = children
+        return nodes.PronunciationDeclaration(self._string(word), spoken, phones, self._span(extent))
+
+    def spoken_words(self, extent, children):
+        return (self._string(children[0]), False)
+
+    def spoken_phones(self, extent, children):
+        return (self._string(children[0]), True)
 
     def _optional_name(self, extent, children):
         return self._name(children[0]) if children else None

@@ -18,7 +18,7 @@ _LINE_LIMIT = 100
 _PRECEDENCE = {"??": 1, "+": 2, "-": 2, "*": 3, "/": 3}
 _UNARY, _POSTFIX = 4, 5
 _ONE_LINERS = (nodes.GrammarDeclaration, nodes.ImportDeclaration, nodes.StartDeclaration, nodes.ModalityDeclaration,
-               nodes.FillerDeclaration)
+               nodes.FillerDeclaration, nodes.PronunciationDeclaration)
 
 
 def format_source(source: nodes.SourceFile) -> str:
@@ -60,6 +60,9 @@ def _declaration(declaration: nodes.Declaration) -> str:
         items = ", ".join(quote(item.value) if isinstance(item, nodes.StringLiteral) else item.word
                           for item in declaration.items)
         return f"filler {items};"
+    if isinstance(declaration, nodes.PronunciationDeclaration):
+        spoken = ("phones " if declaration.phones else "") + quote(declaration.spoken.value)
+        return f"pronounce {quote(declaration.word.value)} as {spoken};"
     if isinstance(declaration, nodes.DialogDeclaration):
         return _block("dialog", [(e.comments, _dialog_entry(e)) for e in declaration.entries])
     return _rule(declaration)

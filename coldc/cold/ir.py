@@ -275,6 +275,16 @@ class DialogTurn:
 
 
 @dataclass(frozen=True)
+class Pronunciation:
+    """A word's spoken form for the speech recogniser: dictionary words, or ARPAbet phones."""
+
+    word: str
+    spoken: tuple[str, ...]  # the words or phones, as written
+    phones: bool
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
 class CheckedGrammar:
     name: str
     start: str | None  # None: a library of rules and lexicons without a command to parse
@@ -285,6 +295,7 @@ class CheckedGrammar:
     dialog: tuple[DialogTurn, ...]
     files: tuple[str, ...]  # the main file first, then every imported file
     fillers: tuple[tuple[str, ...], ...] = ()  # the phrases the parser session skips where it cannot take them
+    pronunciations: tuple[Pronunciation, ...] = ()  # the spoken forms of words, from every file
 
     # Indexed once, on first use: later stages look names up once per reference, so a scan per lookup
     # would make them quadratic in the grammar's size.

@@ -302,9 +302,21 @@ class FillerDeclaration:
     comments: tuple[str, ...] = ()
 
 
+@dataclass(frozen=True)
+class PronunciationDeclaration:
+    """``pronounce "mill1" as "mill one";`` or ``pronounce "infeed" as phones "IH N F IY D";``: how the
+    speech recogniser says a word its pronouncing dictionary lacks."""
+
+    word: StringLiteral
+    spoken: StringLiteral  # dictionary words, or ARPAbet phones when `phones`
+    phones: bool
+    span: Span = _span()
+    comments: tuple[str, ...] = ()
+
+
 Declaration = (
     GrammarDeclaration | ImportDeclaration | StartDeclaration | ModalityDeclaration
-    | LexiconDeclaration | RuleDeclaration | DialogDeclaration | FillerDeclaration
+    | LexiconDeclaration | RuleDeclaration | DialogDeclaration | FillerDeclaration | PronunciationDeclaration
 )
 
 

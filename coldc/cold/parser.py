@@ -35,7 +35,8 @@ _TERMINAL_WORDS = {
     "QUANTIFIER": "'?', '*' or '+'",
     "$END": "the end of the file",
 }
-_DECLARATION_KEYWORDS = {"GRAMMAR", "IMPORT", "START", "MODALITY", "LEXICON", "RULE", "DIALOG", "FILLER", "$END"}
+_DECLARATION_KEYWORDS = {"GRAMMAR", "IMPORT", "START", "MODALITY", "LEXICON", "RULE", "DIALOG", "FILLER", "PRONOUNCE",
+                         "$END"}
 
 _MAX_DEPTH = 150  # parse-tree levels; keeps every later stage's recursion far from Python's limit
 

@@ -2,7 +2,8 @@
 
 Each command reads files, calls one stage, and turns its diagnostics into ``path:line:col`` messages
 and an exit status (:mod:`coldc.commands.reporting`); no stage logic lives here. The grammar commands
-(check, build, fmt) are here; the cell commands and the dialog commands have modules of their own.
+(check, build, fmt) are here; the cell commands, the dialog commands and `coldc listen` have modules of
+their own.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import click
 from coldc import __version__
 from coldc.commands.cell_commands import export, plan_command, rapid_command, travel_command, verify_command
 from coldc.commands.dialog_commands import demo_command, repl_command, serve_command
+from coldc.commands.listen import listen_command
 from coldc.commands.reporting import fail, report
 from coldc.corpus import corpus_command
 from coldrt.diagnostics import Diagnostic, DiagnosticError
@@ -111,7 +113,7 @@ def fmt(files: tuple[str, ...], check_only: bool, write: bool) -> None:
 
 
 for command in (export, plan_command, rapid_command, verify_command, travel_command,
-                repl_command, serve_command, demo_command, corpus_command):
+                repl_command, listen_command, serve_command, demo_command, corpus_command):
     main.add_command(command)
 
 

@@ -2,10 +2,12 @@
 verified RAPID program.
 
 It replays ``examples/sessions/machine_tending_demo.session`` (words and a pointing gesture at the
-lathe, with times) through ``examples/machine_tending.cold`` over the bundled parallel cell, prints the
-dialog's update after every event, takes the confirmed instruction's Task, plans it with POPStar,
-emits the RAPID module and verifies it in PyBullet. Each step is a :mod:`coldc.api` call, so the demo
-is also the API's longest example; this module only orders the calls, prints and writes the files.
+lathe, with times) through ``examples/machine_tending.cold`` over the bundled parallel cell — or, with
+``--speech``, ``machine_tending_audio.session``, whose instruction and "yes" are recordings heard word
+by word through the speech recogniser (docs/speech.md) — prints the dialog's update after every event,
+takes the confirmed instruction's Task, plans it with POPStar, emits the RAPID module and verifies it
+in PyBullet. Each step is a :mod:`coldc.api` call, so the demo is also the API's longest example; this
+module only orders the calls, prints and writes the files.
 Everything printed is deterministic except the timings at the end (the plan has no time budget).
 """
 
@@ -47,12 +49,15 @@ class DemoInputs:
     session: Path
 
 
-def bundled_inputs() -> DemoInputs:
+def bundled_inputs(speech: bool = False) -> DemoInputs:
+    """The bundled grammar, cell and session; with ``speech`` the session whose instruction and answer are
+    recordings (examples/speech/) heard through the speech recogniser."""
     examples = _examples()
+    session = "machine_tending_audio.session" if speech else "machine_tending_demo.session"
     return DemoInputs(
         grammar=examples / "machine_tending.cold",
         cell=Path(str(resources.files("coldrt.cells") / "parallel.toml")),
-        session=examples / "sessions" / "machine_tending_demo.session",
+        session=examples / "sessions" / session,
     )
 
 
@@ -120,6 +125,7 @@ def run_demo(out_dir: str | Path = DEFAULT_OUT_DIR, echo: Callable[[str], None] 
     echo(f"== 1. compile the grammar {inputs.grammar.name} and load the cell {inputs.cell.name}")
     grammar = api.compile_grammar(inputs.grammar, out / "grammar")
     files.append(grammar.module)
+    files.extend(sorted(grammar.module.parent.glob(f"{grammar.module.stem}.*.jsgf")))  # its speech grammars
     cell = api.load_cell(inputs.cell)
     steps = api.read_session(inputs.session, grammar, cell=cell)
     lap("compile")

@@ -1,9 +1,11 @@
-"""`coldc serve`: a local web page for instructing the cell by typing and by clicking on its camera.
+"""`coldc serve`: a local web page for instructing the cell by speaking, typing and clicking on its camera.
 
 One browser connection is one :class:`CellView`: its own dialog session, its own PyBullet scene of
-the cell and its cameras. The page sends small JSON messages over a WebSocket (a typed word, a click
-on the picture, the end of an utterance, undo, reset, a camera switch); :meth:`CellView.handle` turns
-each into events for :class:`coldrt.dialog.dialog.DialogSession` and answers with what the page draws: the
+the cell and its cameras, its own speech recogniser. The page sends small JSON messages over a
+WebSocket (a typed word, a click on the picture, the end of an utterance, undo, reset, a camera
+switch, the press and release of push-to-talk) and, while the button is held, binary frames of
+16 kHz PCM (:mod:`coldc.commands.push_to_talk`); :meth:`CellView.handle` turns each into events for
+:class:`coldrt.dialog.dialog.DialogSession` and answers with what the page draws: the
 update's hints and meaning, overlays projected with the camera's own matrices
 (:mod:`coldrt.sim.camera`), and, once an instruction is confirmed, POPStar's schedule as a Gantt chart,
 the RAPID module and its PyBullet verification. ``CellView`` knows nothing of the network, so the
@@ -28,6 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 
+from coldc.commands.push_to_talk import AudioProblem, PushToTalk, Spoken, ending_message, starting_message
 from coldrt.cell.cell import Cell
 from coldrt.cell.schedule import GIVING_OPS, TAKING_OPS, Schedule
 from coldrt.cell.task import Task
@@ -57,6 +60,7 @@ from coldrt.sim.simulation import Scene as CellScene
 from coldrt.spatial.landmarks import machine_class
 from coldrt.spatial.references import Outcome
 from coldrt.spatial.scene import ObjectScene
+from coldrt.speech.cell_names import names_of_cell, names_of_scene
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -64,6 +68,8 @@ WEBSOCKET_PATH = "/ws"
 MAX_MESSAGE_BYTES = 64 * 1024
 ASSETS = {"/": ("index.html", "text/html; charset=utf-8"),
           "/app.js": ("app.js", "text/javascript; charset=utf-8"),
+          "/talk.js": ("talk.js", "text/javascript; charset=utf-8"),
+          "/pcm-worklet.js": ("pcm-worklet.js", "text/javascript; charset=utf-8"),
           "/style.css": ("style.css", "text/css; charset=utf-8")}
 _HANDLING = {**dict.fromkeys(TAKING_OPS, "pick"), **dict.fromkeys(GIVING_OPS, "place")}  # how the page marks each
 
@@ -87,9 +93,10 @@ class PlanView:
 
 
 class CellView:
-    """One page's state: the dialog session, the simulated cell, the cameras and the last plan.
+    """One page's state: the dialog session, the simulated cell, the cameras, push-to-talk and the last plan.
 
-    ``clock`` gives event times in seconds (default: since the view was made), so tests are exact.
+    ``clock`` gives event times in seconds (default: since the view was made), so tests are exact; it
+    is the time base of typed words, clicks and the audio of every utterance alike.
     """
 
     def __init__(self, grammar: CompiledGrammar, cell: Cell, objects: ObjectScene | None = None,
@@ -111,6 +118,8 @@ class CellView:
         }
         self._selected: Target | None = None
         self._plan: PlanView | None = None
+        scene_names = names_of_scene(objects) if objects is not None else ()
+        self.microphone = PushToTalk(grammar, [*names_of_cell(cell), *scene_names])  # what the recogniser adds
         started = time.monotonic()
         self._clock = clock or (lambda: time.monotonic() - started)
 
@@ -120,15 +129,20 @@ class CellView:
     # -- the protocol ------------------------------------------------------------------------------
 
     def start(self) -> list[dict]:
-        """The first messages a page gets: the picture and the session's state before any event."""
-        return [self._view_message(), self._update_message(self.session.current())]
+        """The first messages a page gets: the picture, the session's state before any event, and
+        whether it can be spoken to."""
+        unavailable = self.microphone.unavailable()
+        return [self._view_message(), self._update_message(self.session.current()),
+                {"type": "speech", "available": unavailable is None, "message": unavailable}]
 
     def handle(self, text: str | bytes) -> list[dict]:
-        """The replies to one message; a malformed one gets an ``error`` reply and changes nothing."""
+        """The replies to one message (a binary one is audio); a malformed one gets an ``error`` reply
+        and changes nothing."""
         try:
-            message = _parse(text)
-            return self._dispatch(message)
-        except BadMessage as error:
+            if isinstance(text, bytes):
+                return self._spoken(self.microphone.audio(text))
+            return self._dispatch(_parse(text))
+        except (BadMessage, AudioProblem) as error:
             return [{"type": "error", "message": str(error)}]
 
     def _dispatch(self, message: dict) -> list[dict]:
@@ -144,9 +158,16 @@ class CellView:
             return self._after(self.session.end())
         if kind == "undo":
             return self._after(self.session.undo())
+        if kind == "talk":
+            unpronounceable = self.microphone.press(self._clock())
+            return [{"type": "listening", "active": True, "reason": None,
+                     "message": starting_message(unpronounceable)}]
+        if kind == "release":
+            return self._spoken(self.microphone.release())
         if kind == "reset":
             self._selected, self._plan = None, None
-            return [self._update_message(self.session.reset()), self._plan_message()]
+            dropped = self._spoken(self.microphone.reset())
+            return [*dropped, self._update_message(self.session.reset()), self._plan_message()]
         if kind == "camera":
             name = _string(message, "name")
             if name not in self.cameras:
@@ -187,6 +208,21 @@ class CellView:
                 replies.append({"type": "error", "message": "the schedule cannot be emitted: "
                                 + "; ".join(d.message for d in problem.diagnostics)})
             replies.append(self._plan_message())
+        return replies
+
+    def _spoken(self, spoken: Spoken) -> list[dict]:
+        """Each word heard, then the session's update after it; at the end of an utterance with words
+        in it, the session's end of utterance as after Enter."""
+        replies: list[dict] = []
+        for word in spoken.words:
+            replies.append({"type": "heard", "text": word.text, "start": round(word.start, 3),
+                            "end": round(word.finish, 3), "confidence": word.confidence})
+            replies += self._after(self.session.feed(word))
+        if spoken.ended is not None:
+            if spoken.heard_any and spoken.ended != "reset":
+                replies += self._after(self.session.end())
+            replies.append({"type": "listening", "active": False, "reason": spoken.ended,
+                            "message": ending_message(spoken)})
         return replies
 
     def _modality_for(self, kind: str) -> str | None:
@@ -283,9 +319,7 @@ def make_plan(cell: Cell, task: Task) -> PlanView:
 # -- reading messages -------------------------------------------------------------------------------------
 
 
-def _parse(text: str | bytes) -> dict:
-    if isinstance(text, bytes):
-        raise BadMessage("messages are JSON text, not binary")
+def _parse(text: str) -> dict:
     try:
         message = json.loads(text)
     except ValueError as error:

@@ -60,6 +60,26 @@ class DialogSpec:
 
 
 @dataclass(frozen=True)
+class SpeechGrammarSpec:
+    """The recogniser's grammar of one words modality, derived by coldc from the COLD rules (a speech
+    recogniser can only hear the words its grammar lets it expect; docs/cold.md, "The speech grammar")."""
+
+    modality: str  # the words modality's name ("speech")
+    jsgf: str  # JSGF 1.0 text; its public rule is <utterance>
+    # (grammar word, ARPAbet phones "M IH L W AH N") for the words the bundled dictionary lacks,
+    # resolved at build time from the grammar's spoken forms
+    pronunciations: tuple[tuple[str, str], ...]
+    # (JSGF rule, location kind "machine"/"location"/"object") whose alternatives a cell's names join
+    # at session start (coldrt.speech.cell_names)
+    name_rules: tuple[tuple[str, str], ...] = ()
+    # the same language as `jsgf`, compiled by coldc into a minimal deterministic automaton, in
+    # pocketsphinx's FSG text format (pocketsphinx's own JSGF compiler expands every rule reference in
+    # place, which grammars like the examples outgrow)
+    fsg: str = ""
+    fillers: tuple[str, ...] = ()  # the filler phrases, looped on every state of `fsg` when a session starts
+
+
+@dataclass(frozen=True)
 class RuleInfo:
     name: str
     alternatives: int
@@ -87,12 +107,33 @@ class GrammarDescription:
     dialog: tuple[DialogSpec, ...]
     digits: bool  # whether a word made of digits can be a token
     fillers: tuple[str, ...] = ()  # phrases skipped where the parser cannot take them (words joined by spaces)
+    speech: tuple[SpeechGrammarSpec, ...] = ()  # the recogniser's grammar of each words modality
 
     def rule(self, name: str) -> RuleInfo:
         return next(rule for rule in self.rules if rule.name == name)
 
     def modality(self, name: str) -> ModalitySpec:
         return next(modality for modality in self.modalities if modality.name == name)
+
+    def speech_grammar(self, modality: str | None = None) -> SpeechGrammarSpec:
+        """The recogniser's grammar of the words modality ``modality`` (None: the first one)."""
+        for spec in self.speech:
+            if modality is None or spec.modality == modality:
+                return spec
+        words = [m.name for m in self.modalities if m.kind is TokenKind.WORDS]
+        if not words:
+            raise NoSpeechGrammar(f"grammar {self.name!r} has no words modality, so nothing it says can be heard;"
+                                  " declare one, e.g. 'modality speech : words;'")
+        if not self.speech:
+            raise NoSpeechGrammar(f"the module of grammar {self.name!r} was built without a recogniser's grammar;"
+                                  " build it again with this coldc")
+        known = ", ".join(repr(name) for name in words)
+        raise NoSpeechGrammar(f"grammar {self.name!r} has no words modality {modality!r} (its words modalities:"
+                              f" {known})")
+
+
+class NoSpeechGrammar(ValueError):
+    """A grammar module has no recogniser's grammar for the words modality asked for."""
 
 
 @dataclass(frozen=True)
@@ -143,5 +184,5 @@ class ParserTables:
 
 
 TABLE_TYPES = (ModalitySpec, FusionSpec, DialogSpec, RuleInfo, LexiconInfo, GrammarDescription,
-               AlternativeSpec, EntrySpec, LalrTable, ParserTables)
+               AlternativeSpec, EntrySpec, LalrTable, ParserTables, SpeechGrammarSpec)
 """The classes a generated module's literals construct."""

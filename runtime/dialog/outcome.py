@@ -16,7 +16,7 @@ from coldrt.cell.task import Task
 from coldrt.cold.meaning import Record, Relation, RouteStage, Selection, Symbol, Target, Value
 from coldrt.dialog.dialog import DialogSession, DialogUpdate
 from coldrt.dialog.frame_paths import Path
-from coldrt.dialog.session_file import SessionStep, play
+from coldrt.dialog.session_file import SessionStep, exchanges
 from coldrt.spatial.references import Outcome
 
 JsonValue = None | bool | int | float | str | list["JsonValue"] | dict[str, "JsonValue"]
@@ -109,5 +109,9 @@ def value_json(value: Value) -> JsonValue:
 
 def json_lines(session: DialogSession, steps: Iterable[SessionStep], cell: Cell | None = None) -> str:
     """Every step as one JSON line: the step as written, then its update (:func:`outcome_json`)."""
-    return "".join(json.dumps({"step": step.text, **outcome_json(play(session, step), cell)}, ensure_ascii=False)
-                   + "\n" for step in steps)
+    return "".join(json_line(step, update, cell) + "\n" for step, update in exchanges(session, steps))
+
+
+def json_line(step: SessionStep, update: DialogUpdate, cell: Cell | None = None) -> str:
+    """One step and its update as one line of JSON."""
+    return json.dumps({"step": step.text, **outcome_json(update, cell)}, ensure_ascii=False)

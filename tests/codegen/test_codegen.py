@@ -242,7 +242,8 @@ def test_builds_are_skipped_until_a_source_or_an_import_changes(tmp_path):
     assert rebuilt.written
     assert import_module_file(rebuilt.module).parse(said("make dozen")).frame["jobs"][0]["count"] == 12
     assert not build_grammar(str(source), out).written
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["tending.py"]  # no temporary files left
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["tending.py", "tending.speech.jsgf"]  # no temporary
+    # files left: the module, and its speech grammar beside it
 
 
 def test_a_stale_or_foreign_module_is_replaced(tmp_path):

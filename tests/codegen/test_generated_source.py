@@ -170,9 +170,11 @@ def test_modules_get_ordinary_permissions(tmp_path, mask):
         cell = build_cell(str(ROOT / "cells" / "serial.toml"), str(tmp_path)).module
     finally:
         os.umask(previous)
-    for module in (grammar, cell):
-        assert module.stat().st_mode & 0o777 == 0o666 & ~mask
-    assert sorted(path.name for path in tmp_path.iterdir()) == ["pick_and_place.py", "serial.py"]
+    jsgf = grammar.with_name("pick_and_place.speech.jsgf")  # the speech grammar, beside the module
+    for written in (grammar, cell, jsgf):
+        assert written.stat().st_mode & 0o777 == 0o666 & ~mask
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["pick_and_place.py", "pick_and_place.speech.jsgf",
+                                                                "serial.py"]
 
 
 def test_ruff_finds_nothing_in_generated_modules(modules):

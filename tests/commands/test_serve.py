@@ -74,11 +74,12 @@ def test_an_ambiguous_reference_highlights_its_candidates_and_a_click_chooses(
 
 
 def test_start_shows_the_picture_and_what_may_be_said_first(view):
-    picture, update = view.start()
+    picture, update, speech = view.start()
     assert picture["type"] == "view" and picture["camera"] == "fixed" and picture["cameras"] == ["fixed", "gripper"]
     assert base64.b64decode(picture["image"].split(",", 1)[1]) == view.picture().png
     assert update["type"] == "update" and update["status"] == "incomplete"
     assert "take" in update["expected"]["words"]
+    assert speech["type"] == "speech"  # whether push-to-talk can be used: tests/commands/test_serve_speech.py
 
 
 def test_click_points_typed_words_complete_and_confirming_plans(view, parallel_cell):
@@ -195,7 +196,8 @@ def _get(port: int, path: str, host: str | None = None) -> tuple[int, bytes, str
 def test_the_page_and_its_assets_come_from_the_package(server):
     status, body, content_type = _get(server.port, "/")
     assert status == 200 and content_type.startswith("text/html") and b'src="/app.js"' in body
-    for path, kind in (("/app.js", "text/javascript"), ("/style.css", "text/css")):
+    for path, kind in (("/app.js", "text/javascript"), ("/talk.js", "text/javascript"),
+                       ("/pcm-worklet.js", "text/javascript"), ("/style.css", "text/css")):
         status, body, content_type = _get(server.port, path)
         assert status == 200 and content_type.startswith(kind) and body
     assert _get(server.port, "/../pyproject.toml")[0] == 404
@@ -218,8 +220,11 @@ def test_same_origin_websocket_talks_and_survives_bad_messages(server):
                  open_timeout=10) as websocket:
         assert json.loads(websocket.recv(timeout=30))["type"] == "view"
         assert json.loads(websocket.recv(timeout=30))["type"] == "update"
+        assert json.loads(websocket.recv(timeout=30))["type"] == "speech"
         websocket.send("{broken")
         assert json.loads(websocket.recv(timeout=30))["type"] == "error"
+        websocket.send(bytes(320))  # binary frames are audio, and only while push-to-talk is held
+        assert json.loads(websocket.recv(timeout=30))["message"].startswith("audio frames come only between")
         websocket.send(json.dumps({"type": "word", "text": "take"}))
         update = json.loads(websocket.recv(timeout=30))
         assert update["type"] == "update" and update["status"] != "rejected" and "a" in update["expected"]["words"]

@@ -1,5 +1,5 @@
 // The page of `coldc serve` (docs/serve.md): sends words, clicks and commands over the WebSocket and
-// draws what the server answers. Every text from the server goes through textContent or an SVG
+// draws what the server answers (push-to-talk is in talk.js). Every text from the server goes through textContent or an SVG
 // attribute, never through innerHTML, so nothing a user typed can become markup.
 "use strict";
 
@@ -28,6 +28,9 @@ socket.addEventListener("message", (event) => {
   else if (message.type === "update") { update = message; showUpdate(message); drawOverlay(); }
   else if (message.type === "plan") { plan = message.plan; showPlan(); drawOverlay(); }
   else if (message.type === "pointed") showPointed(message);
+  else if (message.type === "heard") transcribe(message.text, "heard", message.confidence);
+  else if (message.type === "listening") showListening(message);
+  else if (message.type === "speech") showSpeech(message);
   else if (message.type === "error") $("error").textContent = message.message;
 });
 
@@ -64,6 +67,40 @@ function showUpdate(u) {
   $("feedback").textContent = [...u.feedback, ...u.notes].join("\n");
   $("message").textContent = [u.message || "", ...u.ignored.map((s) => `not understood: '${s}'`)]
     .filter((line) => line).join("\n");
+}
+
+// The transcript: one line an utterance, each word marked as typed or heard (with the recogniser's
+// confidence); it is cleared by Reset.
+function transcribe(text, how, confidence) {
+  const transcript = $("transcript");
+  let line = transcript.lastElementChild;
+  if (line === null || line.dataset.ended === "true") {
+    line = document.createElement("li");
+    transcript.append(line);
+  }
+  const word = document.createElement("span");
+  word.className = how;
+  word.textContent = text;
+  if (confidence !== undefined && confidence !== null) {
+    word.dataset.confidence = confidence;
+    word.title = `heard with confidence ${confidence.toFixed(2)}`;
+  }
+  line.append(word, " ");
+}
+
+function endTranscriptLine() {
+  const line = $("transcript").lastElementChild;
+  if (line !== null) line.dataset.ended = "true";
+}
+
+function sendWord(text) {
+  send({ type: "word", text });
+  transcribe(text, "typed");
+}
+
+function sendEnd() {
+  send({ type: "end" });
+  endTranscriptLine();
 }
 
 function showPointed(p) {
@@ -133,16 +170,19 @@ words.addEventListener("input", () => {
   const parts = words.value.split(/\s+/);
   if (parts.length < 2) return;
   const rest = parts.pop();
-  for (const word of parts) if (word) send({ type: "word", text: word });
+  for (const word of parts) if (word) sendWord(word);
   words.value = rest;
 });
 words.addEventListener("keydown", (event) => {
   if (event.key !== "Enter") return;
   const word = words.value.trim();
-  if (word) send({ type: "word", text: word });
+  if (word) sendWord(word);
   words.value = "";
-  send({ type: "end" });
+  sendEnd();
 });
-$("end").addEventListener("click", () => send({ type: "end" }));
+$("end").addEventListener("click", sendEnd);
 $("undo").addEventListener("click", () => send({ type: "undo" }));
-$("reset").addEventListener("click", () => send({ type: "reset" }));
+$("reset").addEventListener("click", () => {
+  send({ type: "reset" });
+  $("transcript").replaceChildren();
+});

@@ -1,0 +1,1 @@
+"""Speech: WAV and streamed audio through a grammar-constrained recogniser into word events."""
