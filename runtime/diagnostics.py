@@ -86,13 +86,30 @@ def render_text(diagnostic: Diagnostic, source: str | None) -> str:
         source_lines = source.splitlines()
         if 1 <= diagnostic.span.line <= len(source_lines):
             text = source_lines[diagnostic.span.line - 1].expandtabs(1)
-            lines.append(f"  {text}")
             width = 1
             if diagnostic.span.end_line == diagnostic.span.line and diagnostic.span.end_col:
                 width = max(1, diagnostic.span.end_col - diagnostic.span.col)
-            lines.append("  " + " " * (diagnostic.span.col - 1) + "^" + "~" * (width - 1))
+            shown, column = _around(text, diagnostic.span.col - 1)
+            lines.append(f"  {shown}")
+            lines.append("  " + " " * column + "^" + "~" * (min(width, len(shown) - column) - 1))
     lines.extend(f"  note: {note}" for note in diagnostic.notes)
     return "\n".join(lines)
+
+
+SHOWN_LINE = 160
+"""The most characters of a source line a message shows: a minified or binary file may have one line
+of megabytes, of which the part around the column is what helps."""
+
+
+def _around(text: str, column: int) -> tuple[str, int]:
+    """``text`` cut to :data:`SHOWN_LINE` characters around ``column`` (0-based; "..." marks a cut),
+    and where that column is in what is shown."""
+    if len(text) <= SHOWN_LINE:
+        return text, column
+    start = min(max(0, column - SHOWN_LINE // 2), len(text) - SHOWN_LINE)
+    head = "..." if start > 0 else ""
+    tail = "..." if start + SHOWN_LINE < len(text) else ""
+    return head + text[start:start + SHOWN_LINE] + tail, column - start + len(head)
 
 
 def render_json(diagnostics: Iterable[Diagnostic]) -> str:
