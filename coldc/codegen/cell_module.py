@@ -91,17 +91,20 @@ def render_cell_module(cell: Cell, source: str, source_bytes: bytes) -> str:
     )
 
 
-def build_cell(source: str, out_dir: str) -> BuildResult:
+def build_cell(source: str, out_dir: str, force: bool = False) -> BuildResult:
     """Write ``out_dir/<module_name(source)>.py`` for the cell file ``source``, unless it is up to date.
 
-    Raises DiagnosticError for an unreadable or wrong cell file; writes atomically, so an interrupted
-    build never leaves half a module.
+    Raises DiagnosticError for an unreadable or wrong cell file, and, unless ``force``, for a target that
+    is not this cell's module (see `codegen_support.check_replaceable`); writes atomically, so an
+    interrupted build never leaves half a module.
     """
     try:
         source_bytes = Path(source).read_bytes()
     except OSError as exc:
         raise DiagnosticError([error(f"cannot read the file: {exc.strerror}", Span(source, 1, 1))]) from None
     target = Path(out_dir) / f"{module_name(source)}.py"
+    if not force:
+        codegen_support.check_replaceable(target, source)
     expected = fingerprint(source, source_bytes)
     if codegen_support.existing_fingerprint(target) == expected:
         return BuildResult(target, written=False)

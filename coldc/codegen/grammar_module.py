@@ -380,26 +380,32 @@ def _read_sources(names: tuple[str, ...], main_dir: Path) -> tuple[tuple[str, by
         return None
 
 
-def _up_to_date(target: Path, main_dir: Path) -> bool:
-    """Whether the module's recorded sources still have the bytes its fingerprint was made from."""
+def _up_to_date(target: Path, main_dir: Path, main_name: str) -> bool:
+    """Whether the module was built from the main file ``main_name`` and its recorded sources still have
+    the bytes its fingerprint was made from."""
     head = codegen_support.read_header(target)
     names = codegen_support.header_literal(head, "sources") if head else None
     if not isinstance(names, tuple) or not names or not all(isinstance(name, str) for name in names):
+        return False
+    if names[0] != main_name:  # another grammar's module of the same name (a-b.cold, a_b.cold)
         return False
     sources = _read_sources(names, main_dir)
     return sources is not None and \
         codegen_support.existing_fingerprint(target) == codegen_support.fingerprint(sources, _generator_digest())
 
 
-def build_grammar(source: str, out_dir: str) -> BuildResult:
+def build_grammar(source: str, out_dir: str, force: bool = False) -> BuildResult:
     """Write ``out_dir/<module_name(source)>.py`` for the COLD grammar ``source``, unless up to date.
 
-    Raises DiagnosticError for a grammar with errors (or without a start rule); the warnings of a
-    built grammar come back in the result.
+    Raises DiagnosticError for a grammar with errors (or without a start rule), and, unless ``force``,
+    for a target that is not this grammar's module (see `codegen_support.check_replaceable`); the
+    warnings of a built grammar come back in the result.
     """
     main_dir = Path(source).resolve().parent
     target = Path(out_dir) / f"{module_name(source)}.py"
-    if _up_to_date(target, main_dir):
+    if not force:
+        codegen_support.check_replaceable(target, source)
+    if _up_to_date(target, main_dir, Path(source).name):
         return BuildResult(target, written=False)
     with collector_paused():  # over checking and rendering both: resuming in between cost a full collection
         text, diagnostics, speech = _module_text(source, main_dir)

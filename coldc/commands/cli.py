@@ -62,7 +62,9 @@ def check(files: tuple[str, ...], output_format: str) -> None:
 @click.argument("source", type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
               help="Directory the generated module is written to (created if missing).")
-def build(source: str, out_dir: str) -> None:
+@click.option("--force", is_flag=True,
+              help="Replace the target even if coldc did not write it or wrote it for another source.")
+def build(source: str, out_dir: str, force: bool) -> None:
     """Generate a Python module from a COLD grammar (.cold) or a cell file (.toml); skipped when
     nothing changed."""
     suffix = Path(source).suffix.lower()
@@ -74,7 +76,7 @@ def build(source: str, out_dir: str) -> None:
         raise click.UsageError(f"{source}: coldc build reads COLD grammars (.cold) and cell files (.toml)")
 
     try:
-        result = build_module(source, out_dir)
+        result = build_module(source, out_dir, force=force)
     except DiagnosticError as problem:
         fail(problem)
     report(result.warnings)
