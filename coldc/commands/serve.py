@@ -60,7 +60,7 @@ from coldrt.sim.simulation import Scene as CellScene
 from coldrt.spatial.landmarks import machine_class
 from coldrt.spatial.references import Outcome
 from coldrt.spatial.scene import ObjectScene
-from coldrt.speech.cell_names import names_of_cell, names_of_scene
+from coldrt.speech.cell_names import names_of_places
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -118,8 +118,7 @@ class CellView:
         }
         self._selected: Target | None = None
         self._plan: PlanView | None = None
-        scene_names = names_of_scene(objects) if objects is not None else ()
-        self.microphone = PushToTalk(grammar, [*names_of_cell(cell), *scene_names])  # what the recogniser adds
+        self.microphone = PushToTalk(grammar, names_of_places(cell, objects))  # what the recogniser adds
         started = time.monotonic()
         self._clock = clock or (lambda: time.monotonic() - started)
 

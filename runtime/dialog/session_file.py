@@ -292,12 +292,10 @@ def hear(session: DialogSession, spoken: SpokenFile) -> Iterator[tuple[SessionSt
 
 def speech_recogniser(session: DialogSession) -> SpeechRecogniser:
     """A recogniser for the session's grammar that also knows the names of its cell's or scene's places."""
-    from coldrt.speech.cell_names import names_of_cell, names_of_scene
+    from coldrt.speech.cell_names import names_of_places
     from coldrt.speech.recogniser import SpeechRecogniser
 
-    names = [*(names_of_cell(session.cell) if session.cell else ()),
-             *(names_of_scene(session.scene) if session.scene else ())]
-    return SpeechRecogniser(session.grammar, names=names)
+    return SpeechRecogniser(session.grammar, names=names_of_places(session.cell, session.scene))
 
 
 def heard_text(word: Word) -> str:

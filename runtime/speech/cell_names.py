@@ -53,6 +53,11 @@ def names_of_scene(scene: ObjectScene) -> tuple[tuple[str, str], ...]:
     return tuple(("object", thing.name) for thing in scene.objects)
 
 
+def names_of_places(cell: Cell | None, scene: ObjectScene | None) -> tuple[tuple[str, str], ...]:
+    """(kind, name) of every place a session can be told about: its cell's and its scene's."""
+    return (*(names_of_cell(cell) if cell is not None else ()), *(names_of_scene(scene) if scene is not None else ()))
+
+
 def speech_grammar_for_names(spec: SpeechGrammarSpec, names: Iterable[tuple[str, str]],
                              dictionary: PronouncingDictionary) -> CellSpeechGrammar:
     """``spec`` with the names it lacks added to its name rules of their kind (other names are left out)."""
